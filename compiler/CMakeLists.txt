@@ -1,0 +1,5 @@
+spikenerf_unit(compiler isa LINKS spikenerf::workloads_io nlohmann_json::nlohmann_json)
+spikenerf_unit(compiler ir LINKS spikenerf::compiler_isa spikenerf::workloads_nerf)
+spikenerf_unit(compiler passes LINKS spikenerf::compiler_ir spikenerf::arch spikenerf::workloads)
+spikenerf_unit(compiler frontends LINKS spikenerf::compiler_passes onnx onnx_proto protobuf::libprotobuf)
+spikenerf_folder(compiler)

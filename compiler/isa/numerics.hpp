@@ -1,0 +1,88 @@
+#pragma once
+// The fixed-point primitives of docs/numerics.md, written once. golden, systemc and the RTL
+// testbench use these; the RTL implements the same formulas in snpu_pkg.sv.
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+namespace spikenerf::num {
+
+using Weight = int16_t;
+using Vmem = int32_t;
+using Acc = int64_t;   // holds 48 significant bits
+using Rate = int32_t;  // 2^31 = rate 1
+using Delta = uint16_t;  // Q4.12
+using LogTransmittance = uint64_t;
+
+constexpr int kAccBits = 48;
+constexpr int kDeltaFrac = 12;
+constexpr int64_t kAccMax = (int64_t{1} << (kAccBits - 1)) - 1;
+constexpr int64_t kAccMin = -(int64_t{1} << (kAccBits - 1));
+constexpr uint64_t kLogTMax = (uint64_t{1} << 63) - 1;
+constexpr int32_t kRateMax = std::numeric_limits<int32_t>::max();
+constexpr uint32_t kRateOne = uint32_t{1} << 31;
+constexpr int kMaxFanIn = 65535;
+
+inline int64_t vmem_max(int vmem_bits) { return (int64_t{1} << (vmem_bits - 1)) - 1; }
+inline int64_t vmem_min(int vmem_bits) { return -(int64_t{1} << (vmem_bits - 1)); }
+inline int64_t weight_max(int weight_bits) { return (int64_t{1} << (weight_bits - 1)) - 1; }
+inline int64_t weight_min(int weight_bits) { return -(int64_t{1} << (weight_bits - 1)); }
+
+// Saturation, the one place it happens. Returns the clamped value and sets `saturated`.
+inline int64_t sat(int64_t x, int64_t lo, int64_t hi, bool& saturated) {
+  saturated = x < lo || x > hi;
+  return x < lo ? lo : (x > hi ? hi : x);
+}
+
+// Round half away from zero, then clamp to [lo, hi]. NaN is the caller's error to reject.
+inline int64_t round_clamp(double x, int64_t lo, int64_t hi) {
+  const double r = std::copysign(std::floor(std::fabs(x) + 0.5), x);
+  if (!(r > static_cast<double>(lo))) return lo;
+  if (!(r < static_cast<double>(hi))) return hi;
+  return static_cast<int64_t>(r);
+}
+
+inline Rate to_rate(double x_over_lambda) {
+  return static_cast<Rate>(round_clamp(x_over_lambda * 2147483648.0, -kRateMax, kRateMax));
+}
+inline Delta to_delta(double delta) {
+  return static_cast<Delta>(round_clamp(delta * (1 << kDeltaFrac), 0, 0xFFFF));
+}
+
+constexpr uint32_t mix(uint32_t h) {
+  h ^= h >> 16;
+  h *= 0x7feb352du;
+  h ^= h >> 15;
+  h *= 0x846ca68bu;
+  h ^= h >> 16;
+  return h;
+}
+constexpr uint32_t hash(uint32_t seed, uint32_t s, uint32_t i, uint32_t t) {
+  return mix(mix(mix(mix(seed) ^ s) ^ i) ^ t);
+}
+
+// Poisson: returns the signed spike of input `i` of sample `s` at step `t`.
+constexpr int poisson_spike(uint32_t seed, uint32_t s, uint32_t i, uint32_t t, Rate q) {
+  const uint32_t mag = q < 0 ? static_cast<uint32_t>(-static_cast<int64_t>(q)) : static_cast<uint32_t>(q);
+  if ((hash(seed, s, i, t) >> 1) < mag) return q < 0 ? -1 : 1;
+  return 0;
+}
+// Deterministic: an IF neuron fed |q| with threshold 2^31; `enc` is its state.
+inline int deterministic_spike(uint32_t& enc, Rate q) {
+  const uint32_t mag = q < 0 ? static_cast<uint32_t>(-static_cast<int64_t>(q)) : static_cast<uint32_t>(q);
+  enc += mag;  // enc < 2^31 before, mag < 2^31: no wrap
+  if (enc >= kRateOne) {
+    enc -= kRateOne;
+    return q < 0 ? -1 : 1;
+  }
+  return 0;
+}
+
+// ETS log-transmittance step: L + σq·δq, saturating at 2^63−1. σq ≤ 2^47, δq < 2^16.
+inline LogTransmittance logt_add(LogTransmittance L, int64_t sigma_q, Delta d) {
+  const unsigned __int128 s = static_cast<unsigned __int128>(L) +
+                              static_cast<unsigned __int128>(static_cast<uint64_t>(sigma_q)) * d;
+  return s > kLogTMax ? kLogTMax : static_cast<uint64_t>(s);
+}
+
+}  // namespace spikenerf::num

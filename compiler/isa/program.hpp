@@ -1,0 +1,69 @@
+#pragma once
+// The in-memory program (docs/isa.md). The compiler emits it, the loader validates it, every
+// fixed-point backend executes it. Nothing here knows about SystemC or RTL.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace spikenerf::isa {
+
+enum class Op : uint8_t { NOP = 0, HALT = 1, CLR = 2, SETT = 3, ENC = 4, LAYER = 5, LOOP = 6, ETS = 7 };
+
+struct Instr {
+  Op op = Op::NOP;
+  uint32_t a = 0;  // SETT: t begin; LAYER: layer; LOOP: target; ETS: layer
+  uint32_t b = 0;  // SETT: t end;   ETS: neuron
+  uint32_t encode() const;
+  static Instr decode(uint32_t word, const std::string& where);  // rejects reserved bits
+  bool operator==(const Instr& o) const { return op == o.op && a == o.a && b == o.b; }
+};
+
+enum class LayerKind : uint32_t { IF = 0, OUT = 1 };
+enum class SrcKind : uint32_t { INPUT = 0, LAYER = 1 };
+
+struct Segment {
+  SrcKind kind = SrcKind::INPUT;
+  uint32_t layer = 0;  // source layer when kind == LAYER
+  uint32_t begin = 0;  // first input / neuron of the source
+  uint32_t n = 0;      // number of presynaptic neurons
+  uint32_t row = 0;    // first weight row of this segment
+};
+
+struct LayerDesc {
+  LayerKind kind = LayerKind::IF;
+  uint32_t n_out = 0;
+  uint32_t thr_exp = 0;  // F: V_th = 2^F
+  uint32_t w_off = 0;    // into Network::weights (elements)
+  uint32_t b_off = 0;    // into Network::biases (elements)
+  std::vector<Segment> src;  // 1..4
+  uint32_t fan_in() const;
+};
+
+enum class Coding : uint32_t { POISSON = 0, DETERMINISTIC = 1 };
+
+struct Consts {
+  uint32_t seed = 0;
+  Coding coding = Coding::POISSON;
+  uint64_t tau = 0;
+  uint32_t n_inputs = 0;
+  uint32_t weight_bits = 16;
+  uint32_t vmem_bits = 32;
+};
+
+struct Network {
+  std::vector<Instr> code;
+  std::vector<LayerDesc> layers;
+  std::vector<int16_t> weights;
+  std::vector<int32_t> biases;
+  Consts consts;
+};
+
+struct Program {
+  uint64_t arch_hash = 0;
+  std::vector<Network> nets;  // [0] coarse, [1] fine (optional)
+  nlohmann::json meta;        // see docs/isa.md, META
+};
+
+}  // namespace spikenerf::isa

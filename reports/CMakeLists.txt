@@ -1,0 +1,2 @@
+spikenerf_unit(reports src LINKS spikenerf::sim spikenerf::rtl)
+spikenerf_folder(reports)

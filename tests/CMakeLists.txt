@@ -1,0 +1,11 @@
+# One GoogleTest executable per unit folder under tests/, named test_<folder>.
+spikenerf_test(workloads workloads LINKS spikenerf::workloads)
+spikenerf_test(arch arch LINKS spikenerf::arch)
+spikenerf_test(compiler compiler LINKS spikenerf::compiler)
+spikenerf_test(sim_reference sim_reference LINKS spikenerf::sim_reference spikenerf::sim_ann spikenerf::compiler)
+spikenerf_test(sim_golden sim_golden LINKS spikenerf::sim_golden spikenerf::compiler)
+spikenerf_test(sim_systemc sim_systemc LINKS spikenerf::sim_systemc spikenerf::compiler)
+spikenerf_test(sim_render sim_render LINKS spikenerf::sim)
+spikenerf_test(rtl rtl LINKS spikenerf::rtl spikenerf::compiler)
+spikenerf_test(reports reports LINKS spikenerf::reports)
+spikenerf_test(e2e e2e LINKS spikenerf::reports)

@@ -1,0 +1,6 @@
+spikenerf_unit(workloads io LINKS fmt::fmt nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO Threads::Threads)
+spikenerf_unit(workloads scenes LINKS spikenerf::workloads_io Eigen3::Eigen)
+spikenerf_unit(workloads dataset LINKS spikenerf::workloads_scenes spikenerf::workloads_io Eigen3::Eigen)
+spikenerf_unit(workloads nerf LINKS spikenerf::workloads_dataset spikenerf::workloads_io Eigen3::Eigen)
+spikenerf_unit(workloads train LINKS spikenerf::workloads_nerf spikenerf::workloads_dataset Eigen3::Eigen)
+spikenerf_folder(workloads)
