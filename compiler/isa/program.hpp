@@ -66,4 +66,26 @@ struct Program {
   nlohmann::json meta;        // see docs/isa.md, META
 };
 
+// Encoding limits of docs/isa.md.
+constexpr uint32_t kMaxStep = (1u << 13) - 1;  // SETT fields are 13 bits
+constexpr uint32_t kMaxLayers = 256;           // LAYER/ETS layer field is 8 bits
+constexpr uint32_t kMaxSegments = 4;
+constexpr uint32_t kMaxField16 = 0xFFFF;       // segment fields are u16
+
+// The canonical time-step loop of docs/isa.md (one network of `n_layers` descriptors). The
+// ETS split is emitted when t_temp < T; with t_temp == T phase 2 does not exist.
+std::vector<Instr> canonical_code(uint32_t n_layers, uint32_t T, uint32_t t_temp, uint32_t ets_layer,
+                                  uint32_t ets_neuron);
+
+// The META output map and input groups of network `net` (docs/isa.md, META).
+struct OutputRef {
+  uint32_t sigma_layer = 0, sigma_neuron = 0;
+  uint32_t rgb_layer = 0, rgb_neuron = 0;  // three consecutive neurons
+};
+OutputRef output_ref(const Program& p, size_t net);
+// λ of every input of network `net` (1 for an input in no group).
+std::vector<double> input_lambdas(const Program& p, size_t net);
+
+std::string to_string(Op op);
+
 }  // namespace spikenerf::isa

@@ -1,0 +1,166 @@
+#include "compiler/isa/program.hpp"
+
+#include "workloads/io/error.hpp"
+
+namespace spikenerf::isa {
+
+namespace {
+// Field layout of docs/isa.md, "Instructions": op = w[31:26].
+constexpr uint32_t kOpShift = 26;
+constexpr uint32_t kMask13 = (1u << 13) - 1;
+constexpr uint32_t kMask8 = 0xFF;
+constexpr uint32_t kMask16 = 0xFFFF;
+
+uint32_t used_bits(Op op) {
+  switch (op) {
+    case Op::NOP:
+    case Op::HALT:
+    case Op::CLR:
+    case Op::ENC: return 0;
+    case Op::SETT: return (1u << 26) - 1;
+    case Op::LAYER: return kMask8;
+    case Op::LOOP: return kMask16;
+    case Op::ETS: return kMask16;
+  }
+  return 0;
+}
+}  // namespace
+
+std::string to_string(Op op) {
+  switch (op) {
+    case Op::NOP: return "NOP";
+    case Op::HALT: return "HALT";
+    case Op::CLR: return "CLR";
+    case Op::SETT: return "SETT";
+    case Op::ENC: return "ENC";
+    case Op::LAYER: return "LAYER";
+    case Op::LOOP: return "LOOP";
+    case Op::ETS: return "ETS";
+  }
+  return "?";
+}
+
+uint32_t Instr::encode() const {
+  const uint32_t head = static_cast<uint32_t>(op) << kOpShift;
+  auto check = [&](uint32_t v, uint32_t max, const char* field) {
+    if (v > max) fail("instruction {}: field {} = {} exceeds {}", to_string(op), field, v, max);
+  };
+  switch (op) {
+    case Op::NOP:
+    case Op::HALT:
+    case Op::CLR:
+    case Op::ENC:
+      check(a, 0, "a");
+      check(b, 0, "b");
+      return head;
+    case Op::SETT:
+      check(a, kMask13, "a");
+      check(b, kMask13, "b");
+      return head | (a << 13) | b;
+    case Op::LAYER:
+      check(a, kMask8, "layer");
+      check(b, 0, "b");
+      return head | a;
+    case Op::LOOP:
+      check(a, kMask16, "target");
+      check(b, 0, "b");
+      return head | a;
+    case Op::ETS:
+      check(a, kMask8, "layer");
+      check(b, kMask8, "neuron");
+      return head | (a << 8) | b;
+  }
+  fail("instruction: unknown op {}", static_cast<int>(op));
+}
+
+Instr Instr::decode(uint32_t word, const std::string& where) {
+  const uint32_t opc = word >> kOpShift;
+  if (opc > static_cast<uint32_t>(Op::ETS))
+    fail("{}: unknown opcode 0x{:02x} in word 0x{:08x} (expected 0x00..0x07)", where, opc, word);
+  Instr in;
+  in.op = static_cast<Op>(opc);
+  const uint32_t payload = word & ((1u << kOpShift) - 1);
+  const uint32_t reserved = payload & ~used_bits(in.op);
+  if (reserved != 0)
+    fail("{}: {} word 0x{:08x} has reserved bits set (mask 0x{:08x})", where, to_string(in.op), word, reserved);
+  switch (in.op) {
+    case Op::SETT:
+      in.a = (payload >> 13) & kMask13;
+      in.b = payload & kMask13;
+      break;
+    case Op::LAYER:
+    case Op::LOOP: in.a = payload; break;
+    case Op::ETS:
+      in.a = (payload >> 8) & kMask8;
+      in.b = payload & kMask8;
+      break;
+    default: break;
+  }
+  return in;
+}
+
+uint32_t LayerDesc::fan_in() const {
+  uint32_t f = 0;
+  for (const auto& s : src) f += s.n;
+  return f;
+}
+
+std::vector<Instr> canonical_code(uint32_t n_layers, uint32_t T, uint32_t t_temp, uint32_t ets_layer,
+                                  uint32_t ets_neuron) {
+  if (T < 1 || T > kMaxStep) fail("canonical_code: T = {} outside [1, {}]", T, kMaxStep);
+  if (t_temp < 1 || t_temp > T) fail("canonical_code: T_temp = {} outside [1, T = {}]", t_temp, T);
+  if (n_layers < 1 || n_layers > kMaxLayers) fail("canonical_code: {} layers outside [1, {}]", n_layers, kMaxLayers);
+  std::vector<Instr> c;
+  auto phase = [&](uint32_t t0, uint32_t t1) {
+    c.push_back({Op::SETT, t0, t1});
+    const uint32_t top = static_cast<uint32_t>(c.size());
+    c.push_back({Op::ENC, 0, 0});
+    for (uint32_t l = 0; l < n_layers; ++l) c.push_back({Op::LAYER, l, 0});
+    c.push_back({Op::LOOP, top, 0});
+  };
+  c.push_back({Op::CLR, 0, 0});
+  phase(1, t_temp);
+  if (t_temp < T) {
+    c.push_back({Op::ETS, ets_layer, ets_neuron});
+    phase(t_temp + 1, T);
+  }
+  c.push_back({Op::HALT, 0, 0});
+  return c;
+}
+
+static const nlohmann::json& meta_net(const Program& p, size_t net) {
+  if (!p.meta.is_object() || !p.meta.contains("nets") || !p.meta["nets"].is_array() || net >= p.meta["nets"].size())
+    fail("program META: field nets[{}] missing", net);
+  return p.meta["nets"][net];
+}
+
+OutputRef output_ref(const Program& p, size_t net) {
+  const auto& n = meta_net(p, net);
+  OutputRef r;
+  try {
+    r.sigma_layer = n.at("outputs").at("sigma").at(0).get<uint32_t>();
+    r.sigma_neuron = n.at("outputs").at("sigma").at(1).get<uint32_t>();
+    r.rgb_layer = n.at("outputs").at("rgb").at(0).get<uint32_t>();
+    r.rgb_neuron = n.at("outputs").at("rgb").at(1).get<uint32_t>();
+  } catch (const nlohmann::json::exception& e) {
+    fail("program META: field nets[{}].outputs: expected {{\"sigma\": [layer, neuron], \"rgb\": [layer, neuron0]}}: {}",
+         net, e.what());
+  }
+  return r;
+}
+
+std::vector<double> input_lambdas(const Program& p, size_t net) {
+  if (net >= p.nets.size()) fail("program: no network {}", net);
+  std::vector<double> lam(p.nets[net].consts.n_inputs, 1.0);
+  const auto& n = meta_net(p, net);
+  if (!n.contains("groups")) return lam;
+  for (const auto& g : n["groups"]) {
+    const int64_t b = g.at("begin").get<int64_t>(), k = g.at("n").get<int64_t>();
+    const double l = g.at("lambda").get<double>();
+    for (int64_t i = b; i < b + k && i < static_cast<int64_t>(lam.size()); ++i)
+      if (i >= 0) lam[static_cast<size_t>(i)] = l;
+  }
+  return lam;
+}
+
+}  // namespace spikenerf::isa
