@@ -1,0 +1,105 @@
+// Shared types and the fixed-point primitives of docs/numerics.md, written once for the RTL.
+// The C++ twins are in compiler/isa/numerics.hpp; the formulas here must stay identical.
+package snpu_pkg;
+
+  // ISA opcodes, docs/isa.md "Instructions": op = w[31:26].
+  typedef enum logic [5:0] {
+    OpNop   = 6'h00,
+    OpHalt  = 6'h01,
+    OpClr   = 6'h02,
+    OpSett  = 6'h03,
+    OpEnc   = 6'h04,
+    OpLayer = 6'h05,
+    OpLoop  = 6'h06,
+    OpEts   = 6'h07
+  } op_e;
+
+  // Host write spaces (rtl/tb/rtl_backend.cpp lays the memories out, docs/verification.md).
+  localparam logic [3:0] SpCode   = 4'd0;  // addr: word index
+  localparam logic [3:0] SpLayer  = 4'd1;  // addr: layer*32 + field (LdKind..LdSeg)
+  localparam logic [3:0] SpCfg    = 4'd2;  // addr: CfgSeed..CfgVm
+  localparam logic [3:0] SpRate   = 4'd3;  // addr: p*MaxIn + i
+  localparam logic [3:0] SpSample = 4'd4;  // addr: p; data[31:0] sample_id, data[47:32] delta
+  localparam logic [3:0] SpWeight = 4'd5;  // addr: {core[31:26], lane[25:20], local[19:0]}
+  localparam logic [3:0] SpBias   = 4'd6;  // same packing
+  localparam logic [3:0] SpState  = 4'd7;  // same packing (host reads acc/vmem here)
+
+  // Host read spaces.
+  localparam logic [3:0] RdStatus  = 4'd0;  // {busy, done}
+  localparam logic [3:0] RdCounter = 4'd1;  // addr: counter index (CntCycles..)
+  localparam logic [3:0] RdTact    = 4'd2;  // addr: p
+  localparam logic [3:0] RdState   = 4'd3;  // addr packed as SpState
+  localparam logic [3:0] RdActive  = 4'd4;  // addr: p
+  localparam logic [3:0] RdLayerCnt = 4'd5; // addr: layer*2 + {0: spikes, 1: ac}
+
+  // Layer descriptor fields (host-expanded: nc, chunks and the per-lane bases are the
+  // host DMA's layout of the descriptor's w_off / b_off over cores and lanes).
+  localparam int LdKind   = 0;
+  localparam int LdNout   = 1;
+  localparam int LdThr    = 2;
+  localparam int LdNc     = 3;
+  localparam int LdChunks = 4;
+  localparam int LdWBase  = 5;
+  localparam int LdBBase  = 6;
+  localparam int LdVBase  = 7;
+  localparam int LdNsrc   = 8;
+  localparam int LdSeg    = 9;   // + 5*s + {0 kind, 1 layer, 2 begin, 3 n, 4 row}
+  localparam int LdFields = 32;
+
+  // Configuration registers.
+  localparam int CfgSeed    = 0;
+  localparam int CfgCoding  = 1;
+  localparam int CfgTau     = 2;
+  localparam int CfgNin     = 3;
+  localparam int CfgVbits   = 4;
+  localparam int CfgRays    = 5;
+  localparam int CfgSpr     = 6;
+  localparam int CfgCores   = 7;
+  localparam int CfgLanes   = 8;
+  localparam int CfgEncLanes = 9;
+  localparam int CfgWf      = 10;
+  localparam int CfgVm      = 11;
+  localparam int CfgNum     = 12;
+
+  // Performance counters, in the order of sim::Counters where they exist.
+  localparam int CntCycles     = 0;
+  localparam int CntSteps      = 1;   // sample_steps
+  localparam int CntInSpikes   = 2;
+  localparam int CntSpikes     = 3;
+  localparam int CntAc         = 4;
+  localparam int CntBias       = 5;
+  localparam int CntSat        = 6;
+  localparam int CntEtsStop    = 7;
+  localparam int CntEtsCont    = 8;
+  localparam int CntWReads     = 9;
+  localparam int CntVReads     = 10;
+  localparam int CntVWrites    = 11;
+  localparam int CntRng        = 12;
+  localparam int CntStWf       = 13;  // stall weight_fetch
+  localparam int CntStBank     = 14;  // stall bank_conflict
+  localparam int CntStEts      = 15;  // stall ets_wait
+  localparam int CntBusyEnc    = 16;
+  localparam int CntBusyCore   = 17;
+  localparam int CntBusyEts    = 18;
+  localparam int CntNum        = 19;
+
+  localparam int AccBits = 48;
+
+  // docs/numerics.md, Encoder: the counter-based hash.
+  function automatic logic [31:0] mix32(input logic [31:0] x);
+    logic [31:0] h;
+    h = x;
+    h = h ^ (h >> 16);
+    h = h * 32'h7feb352d;
+    h = h ^ (h >> 15);
+    h = h * 32'h846ca68b;
+    h = h ^ (h >> 16);
+    return h;
+  endfunction
+
+  function automatic logic [31:0] hash32(input logic [31:0] seed, input logic [31:0] s,
+                                         input logic [31:0] i, input logic [31:0] t);
+    return mix32(mix32(mix32(mix32(seed) ^ s) ^ i) ^ t);
+  endfunction
+
+endpackage
