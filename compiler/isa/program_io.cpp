@@ -212,7 +212,12 @@ void validate_program(const Program& p, const std::string& where, const Locator&
     if (!mn.contains("n_inputs") || !mn["n_inputs"].is_number_integer() ||
         mn["n_inputs"].get<int64_t>() != n.consts.n_inputs)
       fail("{}: field nets[{}].n_inputs must equal CONSTS n_inputs {}", mat, ni, n.consts.n_inputs);
-    const OutputRef o = output_ref(p, ni);
+    OutputRef o;
+    try {
+      o = output_ref(p, ni);
+    } catch (const Error& e) {
+      fail("{}: {}", mat, e.what());
+    }
     auto check_out = [&](const char* what, uint32_t layer, uint32_t neuron, uint32_t width) {
       if (layer >= n.layers.size() || n.layers[layer].kind != LayerKind::OUT)
         fail("{}: field nets[{}].outputs.{}: layer {} is not an OUT layer", mat, ni, what, layer);
@@ -242,8 +247,8 @@ void validate_program(const Program& p, const std::string& where, const Locator&
 }
 
 // ---- writer -----------------------------------------------------------------------------
-std::string serialize_program(const Program& p) {
-  validate_program(p, "program");
+std::string serialize_program(const Program& p, bool validate) {
+  if (validate) validate_program(p, "program");
   std::string body;
   uint32_t n_sections = 0;
   auto section = [&](Section type, uint32_t net, const std::string& payload) {

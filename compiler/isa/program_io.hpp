@@ -24,8 +24,9 @@ std::string to_string(Section s);
 uint32_t crc32(std::string_view bytes);  // IEEE 802.3, reflected, init/xorout 0xFFFFFFFF
 
 // Canonical bytes: per network CODE, LAYERS, WEIGHTS, BIASES, CONSTS, then META (net 0);
-// META is nlohmann's compact dump (sorted keys). Validates first.
-std::string serialize_program(const Program& p);
+// META is nlohmann's compact dump (sorted keys). Validates first (tests that build malformed
+// files pass validate = false).
+std::string serialize_program(const Program& p, bool validate = true);
 void save_program(const std::string& path, const Program& p);  // atomic
 
 // Parse and validate. `name` prefixes every error ("name: offset N (...): what").

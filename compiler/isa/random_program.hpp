@@ -1,0 +1,26 @@
+#pragma once
+// Small valid random programs for property tests: golden, systemc and rtl must agree on every
+// one of them (docs/isa.md). The inputs that go with them are sim::random_batch
+// (sim/common/quantize_inputs.hpp), which lives below sim so that compiler never depends on it.
+#include "compiler/isa/program.hpp"
+
+#include <cstdint>
+
+namespace spikenerf::isa {
+
+struct RandomProgramOptions {
+  int min_if_layers = 1, max_if_layers = 4;
+  int max_width = 40;      // IF widths and the number of inputs are drawn from 1..max_width
+  int max_T = 12;
+  int nets = 0;            // 1 or 2; 0 draws it
+  double extreme = 0.1;    // probability of an extreme weight / bias / threshold
+  int coding = -1;         // -1 draws it, else isa::Coding
+  int weight_bits = 0;     // 0 draws 2..16
+  int vmem_bits = 0;       // 0 draws 8..32
+};
+
+// Deterministic in `seed`. Every program passes isa::validate_program, has one σ OUT layer
+// (the ETS target) and an rgb OUT layer, and runs the canonical code (ETS split when t_temp < T).
+Program random_program(uint64_t seed, const RandomProgramOptions& o = {});
+
+}  // namespace spikenerf::isa
