@@ -1,6 +1,6 @@
 // The ground-truth integrator: the volume-rendering integral of Eqs. 2-3, split at every
 // primitive boundary. Homogeneous segments are integrated in closed form; segments that hold
-// a medium are integrated by midpoint quadrature. Transmittance is kept in log space (the
+// a medium by the midpoint rule with one Richardson step (fourth order for smooth media). Transmittance is kept in log space (the
 // optical depth tau), so the dense scene's sigma * delta ~ 1e5 never underflows into NaN.
 #include "workloads/scenes/scene.hpp"
 
@@ -54,8 +54,14 @@ GroundTruth Scene::trace(const Vec3& o, const Vec3& d, double near, double far) 
   return trace(o, d, near, far, quad_step_);
 }
 
-GroundTruth Scene::trace(const Vec3& o, const Vec3& d, double near, double far, double step) const {
+namespace {
+
+// One pass of the integrator at quadrature step `step` / `refine`; `medium` tells whether any segment
+// needed quadrature (otherwise the result is closed-form and does not depend on `step`).
+GroundTruth integrate(const std::vector<std::unique_ptr<Primitive>>& prims, const Vec3& o, const Vec3& d,
+                      double near, double far, double step, int refine, bool& used_medium) {
   GroundTruth g;
+  used_medium = false;
   const double dn = d.norm();
   if (!(dn > 0) || !(far > near) || !(step > 0)) return g;
   const Vec3 u = d / dn;
@@ -64,7 +70,7 @@ GroundTruth Scene::trace(const Vec3& o, const Vec3& d, double near, double far, 
 
   std::vector<Span> spans;
   std::vector<double> cuts{s_near, s_far};
-  for (const auto& p : prims_) {
+  for (const auto& p : prims) {
     double a, b;
     if (!p->interval(o, u, a, b)) continue;
     a = std::max(a, s_near);
@@ -141,8 +147,10 @@ GroundTruth Scene::trace(const Vec3& o, const Vec3& d, double near, double far, 
       homogeneous(a, b - a, solid, mix, false);
       continue;
     }
+    used_medium = true;
     // Medium: midpoint rule, each sub-step treated as homogeneous at its midpoint density.
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a) / step)));
+    // `refine` splits every sub-step exactly, so the Richardson pair is at h and h / 2.
+    const int n = refine * std::max(1, static_cast<int>(std::ceil((b - a) / step)));
     const double h = (b - a) / n;
     for (int i = 0; i < n && tau < kTauStop; ++i) {
       const double s0 = a + i * h;
@@ -150,13 +158,35 @@ GroundTruth Scene::trace(const Vec3& o, const Vec3& d, double near, double far, 
       double sigma = solid;
       for (const auto* p : active)
         if (!p->homogeneous()) sigma += p->density(x);
-      const Vec3 c = mix(x);
-      homogeneous(s0, h, sigma, [&](const Vec3&) { return c; }, true);
+      if (solid > 0) {
+        // A solid absorbs within 1/sigma of its surface: its colour must be read there, as
+        // in a homogeneous segment, not at the sub-step midpoint.
+        homogeneous(s0, h, sigma, mix, false);
+      } else {
+        const Vec3 c = mix(x);
+        homogeneous(s0, h, sigma, [&](const Vec3&) { return c; }, true);
+      }
     }
   }
   g.rgb = rgb;
   g.acc = -std::expm1(-tau);
   g.depth = depth_s / dn;
+  return g;
+}
+
+}  // namespace
+
+GroundTruth Scene::trace(const Vec3& o, const Vec3& d, double near, double far, double step) const {
+  bool medium = false;
+  const GroundTruth coarse = integrate(prims_, o, d, near, far, step, 1, medium);
+  if (!medium) return coarse;
+  // Media: one Richardson (Romberg) step on the midpoint rule, whose error is a series in
+  // h^2: (4 I(h/2) - I(h)) / 3 cancels the h^2 term.
+  const GroundTruth fine = integrate(prims_, o, d, near, far, step, 2, medium);
+  GroundTruth g;
+  g.rgb = ((4 * fine.rgb - coarse.rgb) / 3).cwiseMax(0.0);
+  g.acc = std::min(1.0, std::max(0.0, (4 * fine.acc - coarse.acc) / 3));
+  g.depth = std::max(0.0, (4 * fine.depth - coarse.depth) / 3);
   return g;
 }
 

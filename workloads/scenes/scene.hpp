@@ -9,8 +9,9 @@
 // Eqs. 2-3 of the paper discretise:
 //   C = int_near^far T(t) sigma(r(t)) c(r(t), d) |d| dt,  T(t) = exp(-int_near^t sigma |d| ds)
 // Solids are integrated in closed form (ray/primitive intersection, then the exact
-// transmittance of a homogeneous segment); smooth media (fog) by midpoint quadrature with a
-// step that the tests show is converged (halving it changes no 8-bit pixel).
+// transmittance of a homogeneous segment); smooth media (fog) by the midpoint rule with one
+// Richardson step, at a step that the tests show is converged (halving it changes no 8-bit
+// pixel).
 //
 // Coordinates follow nerf_synthetic: z is up, objects inside roughly [-1.2, 1.2]^3, the
 // background is white.

@@ -1,0 +1,51 @@
+// `spikenerf scene`: write a procedural scene as a nerf_synthetic dataset with exact ground truth.
+#include "cli/registry.hpp"
+#include "workloads/dataset/dataset.hpp"
+#include "workloads/io/error.hpp"
+#include "workloads/scenes/scene.hpp"
+
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+namespace spikenerf::cli {
+namespace {
+
+// One progress bar on stderr, redrawn in place.
+void progress_bar(const char* what, int done, int total) {
+  const int width = 30;
+  const int fill = total > 0 ? done * width / total : width;
+  fmt::print(stderr, "\r{} [{}{}] {}/{}", what, std::string(static_cast<size_t>(fill), '#'),
+             std::string(static_cast<size_t>(width - fill), ' '), done, total);
+  if (done == total) fmt::print(stderr, "\n");
+  std::fflush(stderr);
+}
+
+Registrar reg("scene", "write a procedural scene as a nerf_synthetic dataset (exact ground truth)", [](CLI::App& sub) {
+  auto name = std::make_shared<std::string>(scenes::default_scene());
+  auto out = std::make_shared<std::string>();
+  auto spec = std::make_shared<dataset::DatasetSpec>();
+  std::string names;
+  for (const auto& n : scenes::scene_names()) names += (names.empty() ? "" : ", ") + n;
+  sub.add_option("--name", *name, "scene: " + names)->capture_default_str();
+  sub.add_option("--out", *out, "output folder (replaced if it already holds a dataset)")->required();
+  sub.add_option("--res", spec->res, "image width and height in pixels")->capture_default_str()->check(CLI::Range(1, 8192));
+  sub.add_option("--seed", spec->seed, "camera pose seed")->capture_default_str();
+  sub.add_option("--train", spec->n_train, "train views")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub.add_option("--val", spec->n_val, "val views")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub.add_option("--test", spec->n_test, "test views")->capture_default_str()->check(CLI::NonNegativeNumber);
+  return [=]() -> int {
+    const auto scene = scenes::make_scene(*name);
+    const auto t0 = std::chrono::steady_clock::now();
+    dataset::write_dataset(*scene, *out, *spec, [](int d, int n) { progress_bar("scene", d, n); });
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    fmt::print("scene {}: {} train, {} val, {} test views of {}x{} in {} ({:.2f} s)\n", *name, spec->n_train,
+               spec->n_val, spec->n_test, spec->res, spec->res, *out, s);
+    return 0;
+  };
+});
+
+}  // namespace
+}  // namespace spikenerf::cli
