@@ -31,7 +31,7 @@ void midpoint_t(S near, S far, int n, S* t) {
 }
 
 // δ_i of the midpoint partition of [near, far], times |d| (see the conventions above).
-// Example: t = {2.5, 3.5, 5}, near 2, far 6, |d| = 1 → δ = {1, 1.75, 1.25}.
+// Example: t = {2.5, 3.5, 5}, near 2, far 6, |d| = 1 → δ = {1, 1.25, 1.75}.
 template <typename S>
 void deltas_from_t(const S* t, int n, S near, S far, S dnorm, S* delta) {
   for (int i = 0; i < n; ++i) {

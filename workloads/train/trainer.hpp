@@ -1,0 +1,94 @@
+#pragma once
+// The NeRF trainer: random ray batches over every training view, stratified coarse samples
+// (plus hierarchical fine samples when n_fine > 0), an occupancy grid that skips empty space,
+// the hand-derived backward of loss.hpp, Adam with an exponentially decaying learning rate,
+// and TCL α with L2 regularisation. Work is split over threads by rays; each thread owns its
+// gradient buffers and they are summed once per step.
+#include "workloads/dataset/dataset.hpp"
+#include "workloads/nerf/model.hpp"
+#include "workloads/nerf/occupancy.hpp"
+
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace spikenerf::train {
+
+struct TrainSpec {
+  std::string preset = "small";
+  int iters = 5000;
+  uint64_t seed = 0;
+  int batch_rays = 1024;
+  int n_coarse = 64, n_fine = 0;
+  float lr = 5e-4f, lr_final = 5e-5f;  // exponential decay from lr to lr_final over `iters`
+  float adam_b1 = 0.9f, adam_b2 = 0.999f, adam_eps = 1e-7f;
+  float alpha_init = 600.f;  // TCL α at start (600 synthetic, 100 real, as the paper)
+  float alpha_reg = 0.1f;    // L2 on α
+  bool relu_feature = false;
+  int pe_lx = 10, pe_ld = 4;
+  int threads = 2;
+  // occupancy grid
+  bool use_grid = true;
+  int grid_res = 64;
+  float aabb = 1.5f;        // the grid covers [-aabb, aabb]³
+  int grid_warmup = 256;    // iterations with every cell occupied
+  int grid_every = 16;      // refresh a chunk of cells this often
+  int grid_chunks = 16;     // a full refresh takes this many updates
+  float grid_decay = 0.7f;
+  float grid_threshold = 0.01f;  // on σ·δ_ref, δ_ref = (far-near)/n_coarse
+  // checkpoints
+  std::string checkpoint;   // path; empty: none
+  int checkpoint_every = 1000;
+  std::string resume;       // checkpoint to continue from
+  // evaluation at the end
+  int eval_views = -1;      // first N views of val (and test, if present); -1: all
+  bool eval_test = true;
+  bool progress = true;
+  std::string command_line;
+};
+
+struct TrainData {
+  dataset::Dataset train, val, test;
+  bool has_val = false, has_test = false;
+  std::string dir;
+  int downscale = 1;
+};
+TrainData load_train_data(const std::string& dir, int downscale, bool want_test);
+
+struct IterStats {
+  int iter = 0;
+  double loss = 0;  // photometric MSE (fine if present, else coarse)
+  double psnr = 0;
+  double samples_per_ray = 0;
+  double occupied = 1;
+  double lr = 0;
+};
+
+struct EvalResult {
+  std::vector<double> psnr;  // per view
+  double mean_psnr = 0;
+  std::vector<double> ssim;
+  double mean_ssim = 0;
+  double wall_s = 0;
+};
+// The evaluation procedure of workloads/nerf/render.hpp over the first `n_views` views
+// (all if < 0), multi-threaded over views.
+EvalResult evaluate(const nerf::Model& m, const dataset::Dataset& d, int n_views, int threads,
+                    std::vector<Image>* renders = nullptr);
+
+struct TrainResult {
+  nerf::Model model;
+  std::vector<IterStats> history;  // every logged step
+  double first_loss = 0, last_loss = 0;
+  double wall_s = 0;
+  uint64_t samples = 0;      // network samples processed (forward + backward)
+  double flops = 0;          // 6 × MACs per sample × samples (forward 2, backward 4)
+  EvalResult val, test;
+};
+
+// Trains and evaluates. `on_iter` (optional) sees every step's stats.
+TrainResult train(const TrainData& data, const TrainSpec& spec,
+                  const std::function<void(const IterStats&)>& on_iter = {});
+
+}  // namespace spikenerf::train
