@@ -1,0 +1,251 @@
+#include "sim/systemc/neuron_core.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstring>
+
+namespace spikenerf::sim::sc {
+
+using isa::LayerKind;
+using isa::SrcKind;
+
+NeuronCore::NeuronCore(sc_core::sc_module_name n, uint32_t index, Snpu& m, SpikeFifo& fifo)
+    : ClockedModule(n), c_(index), m_(m), fifo_(fifo) {
+  SC_HAS_PROCESS(NeuronCore);
+  SC_METHOD(step);
+  sensitive << clk.pos();
+  dont_initialize();
+}
+
+// docs/isa.md, LAYER, restricted to neurons [lo, lo+m): psum is the exact sum of the spiking
+// weight rows (event-driven), then one saturation per neuron. Same arithmetic as golden.
+void NeuronCore::compute(size_t p) {
+  const isa::Network& net = *m_.cfg.net;
+  const isa::LayerDesc& d = net.layers[layer_];
+  const size_t n = d.n_out, lo = slice_.lo, m = slice_.m;
+  const size_t n_in = net.consts.n_inputs;
+  MachineState& st = m_.st;
+  Counters& c = m_.core_stats[c_];
+  psum_.assign(m, 0);
+  int32_t* psum = psum_.data();
+  uint64_t n_spk = 0;
+  const int16_t* W = net.weights.data() + d.w_off;
+  for (const auto& seg : d.src) {
+    if (seg.kind == SrcKind::INPUT) {
+      const int8_t* sp = st.sin.data() + p * n_in + seg.begin;
+      for (uint32_t j = 0; j < seg.n; ++j) {
+        if (sp[j] == 0) continue;
+        ++n_spk;
+        const int16_t* row = W + (size_t{seg.row} + j) * n + lo;
+        if (sp[j] > 0)
+          for (size_t o = 0; o < m; ++o) psum[o] += row[o];
+        else
+          for (size_t o = 0; o < m; ++o) psum[o] -= row[o];
+      }
+    } else {
+      const size_t sn = net.layers[seg.layer].n_out;
+      const uint8_t* sp = st.s[seg.layer].data() + p * sn + seg.begin;
+      for (uint32_t j = 0; j < seg.n; ++j) {
+        if (!sp[j]) continue;
+        ++n_spk;
+        const int16_t* row = W + (size_t{seg.row} + j) * n + lo;
+        for (size_t o = 0; o < m; ++o) psum[o] += row[o];
+      }
+    }
+  }
+  n_spk_ = n_spk;
+  c.ac += n_spk * m;
+  if (c.ac_per_layer.size() < net.layers.size()) c.ac_per_layer.resize(net.layers.size(), 0);
+  if (c.spikes_per_layer.size() < net.layers.size()) c.spikes_per_layer.resize(net.layers.size(), 0);
+  c.ac_per_layer[layer_] += n_spk * m;
+  c.weight_reads += n_spk * m;
+  c.bias_add += m;
+  c.vmem_reads += m;
+  c.vmem_writes += m;
+  const int32_t* B = net.biases.data() + d.b_off + lo;
+  fired_.assign(slice_.chunks, 0);
+  uint64_t sats = 0;
+  if (d.kind == LayerKind::IF) {
+    const int64_t vlo = num::vmem_min(static_cast<int>(net.consts.vmem_bits));
+    const int64_t vhi = num::vmem_max(static_cast<int>(net.consts.vmem_bits));
+    const int64_t thr = int64_t{1} << d.thr_exp;
+    num::Vmem* v = st.v[layer_].data() + p * n + lo;
+    uint8_t* s = st.s[layer_].data() + p * n + lo;
+    uint64_t total = 0;
+    for (size_t o = 0; o < m; ++o) {
+      bool sat = false;
+      const int64_t z = num::sat(int64_t{v[o]} + B[o] + psum[o], vlo, vhi, sat);
+      sats += sat;
+      const bool f = z >= thr;  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
+      s[o] = f;
+      v[o] = static_cast<num::Vmem>(f ? z - thr : z);
+      fired_[o / m_.cfg.tm.lanes] += f;
+      total += f;
+    }
+    c.spikes += total;
+    c.spikes_per_layer[layer_] += total;
+  } else {
+    num::Acc* a = st.acc[layer_].data() + p * n + lo;
+    for (size_t o = 0; o < m; ++o) {  // Eq. 14: integrate only
+      bool sat = false;
+      a[o] = num::sat(a[o] + B[o] + psum[o], num::kAccMin, num::kAccMax, sat);
+      sats += sat;
+    }
+  }
+  c.saturations += sats;
+}
+
+const sc_core::sc_event_or_list& NeuronCore::fin_any() {
+  if (fin_events_cores_ != m_.cfg.tm.cores) {
+    fin_events_ = sc_core::sc_event_or_list();
+    for (uint32_t c = 0; c < m_.cfg.tm.cores; ++c) fin_events_ |= fin_in[c].value_changed_event();
+    fin_events_cores_ = m_.cfg.tm.cores;
+  }
+  return fin_events_;
+}
+
+bool NeuronCore::barrier_open() const {
+  for (uint32_t c = 0; c < m_.cfg.tm.cores; ++c)
+    if (fin_in[c].read() != fin_value_) return false;
+  return true;
+}
+
+// The edge that starts the step's first cycle.
+void NeuronCore::begin_step() {
+  fin_value_ = (uint64_t{seq_} << 32) | i_;
+  if (slice_.m > 0) compute(samples_[i_]);
+  else n_spk_ = 0, fired_.clear();
+  closed_ = core_step(n_spk_, fired_, m_.cfg.tm);
+  m_.units.core[c_] += closed_.T;
+  if (closed_.T <= 1) {  // a core without neurons: finished before the step began
+    finish_step();
+    return;
+  }
+  state_ = State::STEP;
+  if (m_.cfg.skip_idle) {
+    sleep_cycles(closed_.T - 1);
+    return;
+  }
+  fifo_.reset(m_.cfg.tm.fifo_depth);
+  phase_ = Phase::CHUNK;
+  k_ = 0, cyc_ = 0, hop_ = 0, cycles_ = 0;
+  pending_write_ = false;
+  ticked_ = CoreStep{};
+  if (tick_cycle()) finish_step();
+}
+
+void NeuronCore::finish_step() {
+  if (!m_.cfg.skip_idle && slice_.m > 0) {
+    ticked_.T = cycles_;
+    ticked_.fired = closed_.fired;
+    // The cycle-stepped FIFO must reproduce the recurrence of docs/architecture.md exactly.
+    if (ticked_.T != closed_.T || ticked_.fifo_full != closed_.fifo_full ||
+        ticked_.weight_fetch != closed_.weight_fetch || ticked_.bank_conflict != closed_.bank_conflict ||
+        ticked_.spike_drain != closed_.spike_drain) {
+      if (m_.error.empty())
+        m_.error = fmt::format("systemc: core {} step took {} cycles stepped vs {} by the formula", c_,
+                               ticked_.T, closed_.T);
+    }
+  }
+  m_.core_steps[c_].push_back({closed_});
+  ++m_.progress;
+  fin.write(fin_value_);
+  state_ = State::BARRIER;
+}
+
+// One cycle of the cycle-stepped core, classified per docs/architecture.md.
+bool NeuronCore::tick_cycle() {
+  const Timing& tm = m_.cfg.tm;
+  ++cycles_;
+  if (pending_write_) {
+    if (!fifo_.try_write(fired_[k_])) {
+      ++ticked_.fifo_full;  // not ready: retry next cycle while the router drains
+      return false;
+    }
+    pending_write_ = false;
+    ++k_;
+    if (k_ == slice_.chunks) phase_ = Phase::TAIL;
+  }
+  if (phase_ == Phase::CHUNK) {
+    const uint64_t A = chunk_cycles(n_spk_, tm);
+    ++cyc_;
+    const uint64_t fetch_end = 1 + n_spk_ * tm.wf;
+    if (cyc_ > 1 && cyc_ <= fetch_end) {
+      if ((cyc_ - 2) % tm.wf != tm.wf - 1) ++ticked_.weight_fetch;
+    } else if (cyc_ > fetch_end && cyc_ - fetch_end == 2) {
+      ++ticked_.bank_conflict;
+    }
+    if (cyc_ < A) return false;
+    cyc_ = 0;
+    if (fired_[k_] > 0) {
+      pending_write_ = true;  // the write is attempted on the next edge
+      return false;
+    }
+    ++k_;
+    if (k_ < slice_.chunks) return false;
+    phase_ = Phase::TAIL;
+    return closed_.fired == 0;  // no spike at all: this chunk's last cycle ends the step
+  }
+  // TAIL: drain the FIFO (the router pops at this cycle's falling edge), then the hop latency.
+  ++ticked_.spike_drain;
+  if (fifo_.occupancy() > 0) return false;
+  ++hop_;
+  return hop_ == tm.hop;
+}
+
+void NeuronCore::step() {
+  if (rearming()) return;
+  const bool skip = m_.cfg.skip_idle;
+  if (disabled_) {  // woken by a new run, before its first command: earlier ones are not ours
+    disabled_ = false;
+    seq_ = go.read();
+    state_ = State::IDLE;
+  }
+  if (c_ >= m_.cfg.tm.cores) {  // not present in this architecture
+    disabled_ = true;
+    next_trigger(run_seq.value_changed_event());
+    return;
+  }
+  switch (state_) {
+    case State::IDLE: {
+      if (go.read() == seq_) {
+        if (skip) sleep_on(go.value_changed_event());
+        return;
+      }
+      seq_ = go.read();
+      layer_ = cmd_a.read();
+      slice_ = core_slice(m_.cfg.net->layers[layer_].n_out, c_, m_.cfg.tm);
+      samples_.clear();
+      for (size_t p = 0; p < m_.st.active.size(); ++p)
+        if (m_.st.active[p]) samples_.push_back(static_cast<uint32_t>(p));
+      i_ = 0;
+      begin_step();
+      if (state_ == State::BARRIER && skip) sleep_on(fin_any());
+      return;
+    }
+    case State::STEP:
+      if (skip) {
+        finish_step();  // woken on the edge that starts the last cycle
+      } else if (tick_cycle()) {
+        finish_step();
+      }
+      if (state_ == State::BARRIER && skip) sleep_on(fin_any());
+      return;
+    case State::BARRIER:
+      if (!barrier_open()) {
+        if (skip) sleep_on(fin_any());
+        return;
+      }
+      if (++i_ >= samples_.size()) {
+        state_ = State::IDLE;
+        if (skip) sleep_on(go.value_changed_event());
+        return;
+      }
+      begin_step();
+      if (state_ == State::BARRIER && skip) sleep_on(fin_any());
+      return;
+  }
+}
+
+}  // namespace spikenerf::sim::sc

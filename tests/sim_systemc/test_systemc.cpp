@@ -1,0 +1,267 @@
+// systemc against golden (bit for bit) and the cycle model of docs/architecture.md by hand.
+#include "arch/src/spec.hpp"
+#include "compiler/isa/random_program.hpp"
+#include "sim/common/quantize_inputs.hpp"
+#include "sim/golden/golden_backend.hpp"
+#include "sim/systemc/systemc_backend.hpp"
+#include "sim/systemc/timing.hpp"
+#include "workloads/io/error.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace spikenerf;
+using namespace spikenerf::sim;
+
+namespace {
+
+// A one-core architecture whose numbers the hand tests below are computed from:
+// wf = ceil(4·16 / (64·1)) = 1, vm = 1 (2 ports), H = 1 (crossbar), E = 4.
+arch::ArchSpec tiny_arch(uint32_t ports = 2, uint32_t fifo = 8) {
+  arch::ArchSpec a = arch::load_arch_named("small");
+  a.name = "tiny";
+  a.cores = 1;
+  a.lanes_per_core = 4;
+  a.weight_sram = {4096, 64, 1, 1};
+  a.vmem_sram = {4096, 64, 1, ports};
+  a.spike_fifo.depth = fifo;
+  a.router = {arch::Topology::CROSSBAR, 1};
+  a.encoder.lanes = 4;
+  a.ets.lanes = 1;
+  return a;
+}
+
+// One input → IF layer 0 (n_if neurons, neuron o gets weight 2^F iff o < n_fire, so it fires
+// exactly when the input spikes) → OUT layer 1 (4 neurons: σ, r, g, b). T = T_temp = 1.
+isa::Program hand_program(uint32_t n_if, uint32_t n_fire) {
+  isa::Program p;
+  isa::Network n;
+  n.consts.seed = 1;
+  n.consts.coding = isa::Coding::POISSON;
+  n.consts.n_inputs = 1;
+  const uint32_t F = 8;
+  isa::LayerDesc l0;
+  l0.kind = isa::LayerKind::IF;
+  l0.n_out = n_if;
+  l0.thr_exp = F;
+  l0.w_off = 0;
+  l0.b_off = 0;
+  l0.src = {{isa::SrcKind::INPUT, 0, 0, 1, 0}};
+  isa::LayerDesc l1;
+  l1.kind = isa::LayerKind::OUT;
+  l1.n_out = 4;
+  l1.thr_exp = F;
+  l1.w_off = n_if;
+  l1.b_off = n_if;
+  l1.src = {{isa::SrcKind::LAYER, 0, 0, n_if, 0}};
+  n.layers = {l0, l1};
+  for (uint32_t o = 0; o < n_if; ++o) n.weights.push_back(o < n_fire ? int16_t{1 << F} : int16_t{0});
+  for (uint32_t k = 0; k < n_if * 4; ++k) n.weights.push_back(int16_t{3});
+  n.biases.assign(n_if + 4, 0);
+  n.code = isa::canonical_code(2, 1, 1, 1, 0);
+  p.nets = {n};
+  p.meta = {{"T", 1}, {"t_temp", 1}};
+  p.meta["nets"] = nlohmann::json::array(
+      {{{"n_inputs", 1}, {"outputs", {{"sigma", {1, 0}}, {"rgb", {1, 1}}}}, {"groups", nlohmann::json::array()}}});
+  return p;
+}
+
+// One sample whose single input spikes at t = 1 (rate 1 − 2^−31; checked via input_spikes).
+FixedBatch one_sample() {
+  FixedBatch b;
+  b.n_rays = 1;
+  b.samples_per_ray = 1;
+  b.n_inputs = 1;
+  b.in = {num::kRateMax};
+  b.delta = {100};
+  b.sample_id = {7};
+  return b;
+}
+
+BackendResult run_sc(const isa::Program& p, const arch::ArchSpec& a, const FixedBatch& b, bool skip) {
+  SystemcOptions o;
+  o.skip_idle = skip;
+  o.check_arch_hash = false;
+  SystemcBackend sc(p, a, o);
+  return sc.run_fixed(b);
+}
+
+void expect_same_timing(const Counters& a, const Counters& b) {
+  EXPECT_EQ(a.cycles, b.cycles);
+  EXPECT_EQ(a.stalls, b.stalls);
+  EXPECT_EQ(a.busy, b.busy);
+}
+
+}  // namespace
+
+// CLR 1 + SETT 1 + ENC (1 + ceil(1/4)) + LAYER 0 (1 + T0) + LAYER 1 (1 + T1) + LOOP 1 + HALT 1.
+// LAYER 0: one chunk, n_spk = 1: A = 1 + 1·wf + vm = 3; its one spike enters the FIFO
+// (occ 1), T0 = 3 + occ 1 + H 1 = 5. LAYER 1 (OUT, no FIFO): A = 1 + 1 + 1 = 3. Total 16.
+TEST(SystemcCycles, OneSpikeIntoOneCore) {
+  const auto p = hand_program(1, 1);
+  for (bool skip : {true, false}) {
+    const auto r = run_sc(p, tiny_arch(), one_sample(), skip);
+    ASSERT_EQ(r.counters.input_spikes, 1u);
+    EXPECT_EQ(r.counters.spikes, 1u);
+    EXPECT_EQ(r.counters.cycles, 16u) << "skip=" << skip;
+    EXPECT_EQ(r.counters.stalls.at("spike_drain"), 2u);  // occ 1 + H 1
+    EXPECT_EQ(r.counters.stalls.at("bank_conflict"), 0u);
+    EXPECT_EQ(r.counters.busy.at("core0"), 5u + 3u);
+    EXPECT_EQ(r.counters.busy.at("encoder"), 1u);
+    EXPECT_EQ(r.counters.busy.at("controller"), 7u);
+    EXPECT_EQ(r.raw[0], 3);  // σ acc = one layer-0 spike × weight 3, bias 0
+  }
+}
+
+// A single-ported vmem makes the read-modify-write take vm = 2: one stall per chunk, i.e. one
+// per layer step here, so 2 more cycles than OneSpikeIntoOneCore.
+TEST(SystemcCycles, BankConflictAddsDocumentedStall) {
+  const auto p = hand_program(1, 1);
+  for (bool skip : {true, false}) {
+    const auto r = run_sc(p, tiny_arch(/*ports=*/1), one_sample(), skip);
+    EXPECT_EQ(r.counters.cycles, 18u);
+    EXPECT_EQ(r.counters.stalls.at("bank_conflict"), 2u);
+  }
+}
+
+// 16 IF neurons in 4 chunks of 4 lanes; chunks 0 and 1 fire all 4, chunks 2 and 3 none.
+// A = 3. FIFO depth 4: chunk 0 writes (occ 4); chunk 1: occ 4−3 = 1, 1+4 > 4 → 1 stall
+// (fifo_full), occ 4; chunk 2: occ 1; chunk 3: occ 0. T0 = 4·3 + 1 + 0 + H 1 = 14.
+// Depth 8: no stall, T0 = 12 + 0 + 1 = 13. LAYER 1: n_spk = 8, A = 1 + 8 + 1 = 10.
+// Total (depth 4) = 1 + 1 + 2 + (1 + 14) + (1 + 10) + 1 + 1 = 32.
+TEST(SystemcCycles, FullFifoBackPressures) {
+  const auto p = hand_program(16, 8);
+  for (bool skip : {true, false}) {
+    const auto r4 = run_sc(p, tiny_arch(2, 4), one_sample(), skip);
+    EXPECT_EQ(r4.counters.spikes, 8u);
+    EXPECT_EQ(r4.counters.cycles, 32u) << "skip=" << skip;
+    EXPECT_EQ(r4.counters.stalls.at("fifo_full"), 1u);
+    const auto r8 = run_sc(p, tiny_arch(2, 8), one_sample(), skip);
+    EXPECT_EQ(r8.counters.cycles, 31u);
+    EXPECT_EQ(r8.counters.stalls.at("fifo_full"), 0u);
+    EXPECT_EQ(r4.raw, r8.raw);  // back-pressure changes time, never values
+  }
+}
+
+TEST(SystemcCycles, CoreStepRecurrence) {
+  sc::Timing tm;
+  tm.lanes = 4, tm.fifo_depth = 4, tm.wf = 1, tm.vm = 1, tm.hop = 1;
+  const auto s = sc::core_step(1, {4, 4, 0, 0}, tm);
+  EXPECT_EQ(s.T, 14u);
+  EXPECT_EQ(s.fifo_full, 1u);
+  EXPECT_EQ(s.spike_drain, 1u);
+  // Router-bound: 3 full chunks, the stalls do not change the total (the router never idles).
+  EXPECT_EQ(sc::core_step(1, {4, 4, 4}, tm).T, 16u);
+  EXPECT_EQ(sc::core_step(1, {4, 4, 4}, tm).fifo_full, 2u);
+  // No spikes: the v1 formula chunks · (1 + n_spk·wf + vm).
+  tm.wf = 3, tm.vm = 2;
+  const auto q = sc::core_step(5, {0, 0}, tm);
+  EXPECT_EQ(q.T, 2u * (1 + 5 * 3 + 2));
+  EXPECT_EQ(q.weight_fetch, 2u * 5 * 2);
+  EXPECT_EQ(q.bank_conflict, 2u);
+}
+
+TEST(SystemcCycles, Mapping) {
+  sc::Timing tm;
+  tm.cores = 4, tm.lanes = 2;
+  // n_out = 5 over 4 cores: n_c = 2 → 2, 2, 1, 0 neurons.
+  EXPECT_EQ(sc::core_slice(5, 0, tm).m, 2u);
+  EXPECT_EQ(sc::core_slice(5, 2, tm).m, 1u);
+  EXPECT_EQ(sc::core_slice(5, 2, tm).lo, 4u);
+  EXPECT_EQ(sc::core_slice(5, 3, tm).m, 0u);
+  EXPECT_EQ(sc::core_slice(5, 3, tm).chunks, 0u);
+  const arch::ArchSpec d = arch::load_arch_named("default");
+  const sc::Timing t = sc::make_timing(d);
+  EXPECT_EQ(t.wf, 1u);   // 16 lanes · 16 bit / (128 · 2)
+  EXPECT_EQ(t.vm, 1u);
+  EXPECT_EQ(t.hop, 3u);  // ring of 4
+}
+
+TEST(SystemcBackend, RejectsMismatchedArch) {
+  auto p = hand_program(1, 1);
+  p.arch_hash = 1234;
+  EXPECT_THROW(SystemcBackend(p, tiny_arch()), Error);
+  p.arch_hash = arch::arch_hash(tiny_arch());
+  EXPECT_NO_THROW(SystemcBackend(p, tiny_arch()));
+  EXPECT_THROW(SystemcBackend(p, arch::load_arch_named("ann_baseline")), Error);
+}
+
+namespace {
+arch::ArchSpec random_arch(std::mt19937_64& g) {
+  static const char* base[] = {"default", "small", "large"};
+  arch::ArchSpec a = arch::load_arch_named(base[g() % 3]);
+  auto uni = [&](uint32_t lo, uint32_t hi) { return lo + static_cast<uint32_t>(g() % (hi - lo + 1)); };
+  if (g() % 2) {
+    a.cores = uni(1, 9);
+    a.lanes_per_core = uni(1, 12);
+    a.weight_sram.width_bits = 16u << uni(0, 3);
+    a.weight_sram.banks = uni(1, 3);
+    a.vmem_sram.ports = uni(1, 2);
+    a.spike_fifo.depth = a.lanes_per_core + uni(0, 6);
+    a.router.topology = static_cast<arch::Topology>(uni(0, 2));
+    a.router.hop_cycles = uni(1, 3);
+    a.encoder.lanes = uni(1, 20);
+    a.ets.lanes = uni(1, 3);
+  }
+  return a;
+}
+}  // namespace
+
+// Acceptance 1: ≥ 200 random (program, input, seed, arch) cases, bit for bit against golden.
+// Every 8th case also runs cycle-stepped (no idle skipping): the timing must be identical.
+TEST(SystemcProperty, BitIdenticalToGolden) {
+  int cases = 0;
+  for (uint64_t seed = 1; cases < 220; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937_64 g(seed * 0x9E3779B97F4A7C15ull);
+    isa::Program p = isa::random_program(seed);
+    const arch::ArchSpec a = random_arch(g);
+    p.arch_hash = arch::arch_hash(a);
+    const int net = static_cast<int>(g() % p.nets.size());
+    const int rays = 1 + static_cast<int>(g() % 3), spr = 1 + static_cast<int>(g() % 5);
+    const SampleBatch b = random_batch(seed, p, net, rays, spr);
+    GoldenBackend gold(p);
+    const BackendResult want = gold.run(b);
+    SystemcBackend sc(p, a);
+    BackendResult got;
+    try {
+      got = sc.run(b);
+    } catch (const Error& e) {
+      FAIL() << "seed " << seed << " arch " << a.name << ": " << e.what();
+    }
+    ASSERT_EQ(got.raw, want.raw) << "seed " << seed << " arch " << a.name;
+    ASSERT_EQ(got.t_actual, want.t_actual) << "seed " << seed;
+    ASSERT_EQ(got.values, want.values) << "seed " << seed;
+    const Counters &x = got.counters, &y = want.counters;
+    EXPECT_EQ(x.ac, y.ac);
+    EXPECT_EQ(x.spikes, y.spikes);
+    EXPECT_EQ(x.input_spikes, y.input_spikes);
+    EXPECT_EQ(x.saturations, y.saturations);
+    EXPECT_EQ(x.weight_reads, y.weight_reads);
+    EXPECT_EQ(x.vmem_reads, y.vmem_reads);
+    EXPECT_EQ(x.bias_add, y.bias_add);
+    EXPECT_EQ(x.sample_steps, y.sample_steps);
+    EXPECT_EQ(x.rng_calls, y.rng_calls);
+    EXPECT_EQ(x.ets_stopped, y.ets_stopped);
+    EXPECT_EQ(x.ets_continued, y.ets_continued);
+    EXPECT_EQ(x.spikes_per_layer, y.spikes_per_layer);
+    EXPECT_EQ(x.ac_per_layer, y.ac_per_layer);
+    EXPECT_GT(x.cycles, 0u);
+    uint64_t stalls = 0;
+    for (const auto& kv : x.stalls) stalls += kv.second;
+    EXPECT_LE(stalls, x.cycles);
+    if (seed % 8 == 0) {
+      sc.set_skip_idle(false);
+      const BackendResult ticked = sc.run(b);
+      EXPECT_EQ(ticked.raw, want.raw);
+      expect_same_timing(ticked.counters, x);
+    }
+    if (::testing::Test::HasFailure()) {
+      ADD_FAILURE() << "failing seed " << seed;
+      return;
+    }
+    ++cases;
+  }
+  EXPECT_GE(cases, 200);
+}
