@@ -6,7 +6,7 @@ spikenerf_test(sim_reference sim_reference LINKS spikenerf::sim_reference spiken
 spikenerf_test(sim_golden sim_golden LINKS spikenerf::sim_golden spikenerf::compiler)
 spikenerf_test(sim_systemc sim_systemc LINKS spikenerf::sim_systemc spikenerf::compiler)
 spikenerf_test(sim_render sim_render LINKS spikenerf::sim)
-spikenerf_test(rtl rtl LINKS spikenerf::rtl spikenerf::compiler)
+spikenerf_test(rtl rtl LINKS spikenerf::rtl spikenerf::compiler spikenerf::sim_systemc)
 spikenerf_test(reports reports LINKS spikenerf::reports)
 spikenerf_test(e2e e2e LINKS spikenerf::reports)
 spikenerf_test(robustness robustness LINKS spikenerf::reports)

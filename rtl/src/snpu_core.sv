@@ -1,10 +1,16 @@
-// One neuron core: NLanes AC lanes, each with its own bank of the weight SRAM, the bias SRAM
-// and the vmem SRAM (the vmem bank holds v of IF layers and acc of OUT layers, 48 bit).
-// Lane n of chunk k owns the core-local neuron j = k*lanes + n (docs/architecture.md: a core
-// owns a contiguous block of a layer's neurons). All lanes see the same addresses, so a
-// chunk of a weight row, bias or vmem is one access per lane.
+// One neuron core (docs/architecture.md, "The SNPU machine" and cycle model v1.1): NLanes AC
+// lanes, each with its own bank of the weight SRAM, the bias SRAM and the vmem SRAM (the vmem
+// bank holds v of IF layers and acc of OUT layers, 48 bit), the core's spike FIFO, its event
+// scanner and its sequencer. For one sample's layer step the core owns neurons
+// [base, base+m) of the layer and runs chunks of NLanes consecutive neurons:
+//   StChunk (1: bias read, psum clear) -> StSpk (wf cycles per spike, the lane adds in the
+//   last) -> StWb (vm cycles, vmem read-modify-write and threshold, spikes to the FIFO when
+//   they fit) -> StStall (fifo_full) ... -> StDrain (until the FIFO is empty) -> StHop (H).
 module snpu_core #(
   parameter int NLanes  = 4,
+  parameter int MaxD    = 32,
+  parameter int Sw      = 64,
+  parameter int NEts    = 1,
   parameter int WDepth  = 1024,
   parameter int BDepth  = 64,
   parameter int VDepth  = 1024,
@@ -15,21 +21,57 @@ module snpu_core #(
   input  logic                      clk_i,
   input  logic                      rst_ni,
   input  logic                      clr_i,          // CLR: flash-clear the vmem banks
-  // Datapath control, from the controller.
-  input  logic                      chunk_clear_i,
-  input  logic                      add_i,
-  input  logic                      neg_i,
-  input  logic [WAw-1:0]            waddr_i,
-  input  logic [BAw-1:0]            baddr_i,
-  input  logic [VAw-1:0]            vaddr_i,
-  input  logic                      wb_i,
-  input  logic [NLanes-1:0]         lane_valid_i,
+  // Layer step, from the controller (held for the whole step).
+  input  logic                      start_i,        // begin a layer step next cycle (only
+                                                    // when idle or in the last cycle)
+  input  logic [15:0]               base_i,         // first neuron of this core: c * n_c
+  input  logic [15:0]               m_i,            // neurons owned (0: nothing to do)
+  input  logic [6:0]                lanes_i,        // lanes used (<= NLanes)
+  input  logic [15:0]               chunks0_i,      // row stride of the per-lane layout
+  input  logic [31:0]               wbase_i,
+  input  logic [31:0]               bbase_i,
+  input  logic [31:0]               vbase_i,        // + p * chunks0 + k
+  input  logic [15:0]               p_i,
   input  logic                      is_out_i,
   input  logic [5:0]                vmem_bits_i,
   input  logic [5:0]                thr_exp_i,
-  output logic [NLanes-1:0]         fire_o,
-  output logic [NLanes-1:0]         sat_o,
-  output logic [NLanes*48-1:0]      state_o,        // vmem bank read data at vaddr_i, lane n at n*48
+  input  logic [7:0]                wf_i,
+  input  logic [7:0]                vm_i,
+  input  logic [7:0]                hop_i,
+  input  logic [15:0]               depth_i,
+  // Source segments and vectors of the sample (from the spike buffer).
+  input  logic [2:0]                n_src_i,
+  input  logic [3:0][15:0]          src_begin_i,
+  input  logic [3:0][15:0]          src_n_i,
+  input  logic [3:0][15:0]          src_row_i,
+  input  logic [Sw-1:0]             vec0_i,
+  input  logic [Sw-1:0]             vec1_i,
+  input  logic [Sw-1:0]             vec2_i,
+  input  logic [Sw-1:0]             vec3_i,
+  input  logic [Sw-1:0]             neg0_i,
+  input  logic [Sw-1:0]             neg1_i,
+  input  logic [Sw-1:0]             neg2_i,
+  input  logic [Sw-1:0]             neg3_i,
+  // Status of the step.
+  output logic                      busy_o,
+  output logic                      last_o,         // the step's last busy cycle
+  output logic                      first_chunk_add_o,  // a spike's adds, in chunk 0
+  output logic [15:0]               n_wb_o,         // neurons written back this cycle
+  output logic [15:0]               n_sat_o,
+  output logic [15:0]               n_fire_o,
+  output logic [15:0]               st_wf_o,        // this step's stalls, incl. this cycle
+  output logic [15:0]               st_bank_o,
+  output logic [15:0]               st_fifo_o,
+  output logic [15:0]               st_drain_o,
+  output logic [15:0]               fired_o,        // F_c of this step, incl. this cycle
+  // Router side of the FIFO.
+  output logic                      pop_o,
+  output logic [15:0]               head_o,
+  // ETS and host read ports of the vmem banks.
+  input  logic [NEts-1:0][VAw-1:0]  ets_vaddr_i,
+  output logic [NLanes*NEts*48-1:0] ets_state_o,    // lane n, ETS port e at (n*NEts+e)*48
+  input  logic [VAw-1:0]            host_vaddr_i,
+  output logic [NLanes*48-1:0]      host_state_o,   // lane n at n*48
   // Host DMA write port.
   input  logic                      host_we_i,
   input  logic [1:0]                host_sel_i,     // 0 weight, 1 bias, 2 vmem
@@ -38,64 +80,363 @@ module snpu_core #(
   input  logic [47:0]               host_data_i
 );
 
+  typedef enum logic [2:0] {
+    CsIdle, CsChunk, CsSpk, CsWb, CsStall, CsDrain, CsHop
+  } cstate_e;
+
+  cstate_e     st_d, st_q;
+  logic [15:0] k_d, k_q;
+  logic [7:0]  beat_d, beat_q;
+  logic [1:0]  seg_d, seg_q;
+  logic [15:0] pos_d, pos_q;
+  logic [15:0] row_d, row_q;
+  logic        neg_d, neg_q;
+  logic [NLanes-1:0] held_d, held_q;    // fire bits of the chunk waiting for FIFO space
+  logic [15:0] hk_d, hk_q;              // and its chunk
+  logic [15:0] swf_d, swf_q, sbank_d, sbank_q, sfifo_d, sfifo_q, sdrain_d, sdrain_q;
+  logic [15:0] fired_d, fired_q;
+  cstate_e     st_n;
+  logic [15:0] k_n, swf_n, sbank_n, sfifo_n, sdrain_n, fired_n;
+
+  // Scanner.
+  logic        sc_found, sc_neg;
+  logic [1:0]  sc_seg, sc_cur_seg;
+  logic [15:0] sc_idx, sc_cur_pos;
+
+  snpu_spike_scan #(.Sw (Sw)) u_scan (
+    .n_src_i     (n_src_i),
+    .begin_i     (src_begin_i),
+    .n_i         (src_n_i),
+    .vec0_i      (vec0_i),
+    .vec1_i      (vec1_i),
+    .vec2_i      (vec2_i),
+    .vec3_i      (vec3_i),
+    .neg0_i      (neg0_i),
+    .neg1_i      (neg1_i),
+    .neg2_i      (neg2_i),
+    .neg3_i      (neg3_i),
+    .cur_seg_i   (sc_cur_seg),
+    .cur_pos_i   (sc_cur_pos),
+    .found_o     (sc_found),
+    .found_seg_o (sc_seg),
+    .found_idx_o (sc_idx),
+    .found_neg_o (sc_neg)
+  );
+
+  // Datapath control.
+  logic              chunk_clear, add, wb;
+  logic [15:0]       kd;                // chunk whose fire bits go to the FIFO
+  logic [NLanes-1:0] valid, fire, sat;
+  logic [NLanes-1:0] push_fire;
+  logic [NLanes-1:0][15:0] push_idx;
+  logic              push, fits, fpop;
+  logic [15:0]       fcount;
+  logic              last_chunk;
+  logic [WAw-1:0]    waddr;
+  logic [BAw-1:0]    baddr;
+  logic [VAw-1:0]    vaddr;
+
+  assign waddr = WAw'(wbase_i + 32'(row_q) * 32'(chunks0_i) + 32'(k_q));
+  assign baddr = BAw'(bbase_i + 32'(k_q));
+  assign vaddr = VAw'(vbase_i + 32'(p_i) * 32'(chunks0_i) + 32'(k_q));
+  assign last_chunk = (32'(k_q) + 32'd1) * 32'(lanes_i) >= 32'(m_i);
+
+  always_comb begin
+    for (int n = 0; n < NLanes; n++) begin
+      valid[n] = 32'(n) < 32'(lanes_i) && 32'(k_q) * 32'(lanes_i) + 32'(n) < 32'(m_i);
+      push_idx[n] = 16'(32'(base_i) + 32'(kd) * 32'(lanes_i) + 32'(n));
+    end
+  end
+
+  // The spikes offered to the FIFO: the chunk's fire bits at the write-back, the held ones
+  // while stalled (kept apart from the sequencer so the FIFO's admission is not a loop).
+  always_comb begin
+    push_fire = '0;
+    if (st_q == CsWb && beat_q + 8'd1 >= vm_i && !is_out_i) push_fire = fire;
+    if (st_q == CsStall) push_fire = held_q;
+  end
+
+  always_comb begin
+    st_n     = st_q;
+    k_n      = k_q;
+    beat_d   = beat_q;
+    seg_d    = seg_q;
+    pos_d    = pos_q;
+    row_d    = row_q;
+    neg_d    = neg_q;
+    held_d   = held_q;
+    hk_d     = hk_q;
+    swf_n    = swf_q;
+    sbank_n  = sbank_q;
+    sfifo_n  = sfifo_q;
+    sdrain_n = sdrain_q;
+    fired_n  = fired_q;
+    chunk_clear = 1'b0;
+    add         = 1'b0;
+    wb          = 1'b0;
+    push        = 1'b0;
+    kd          = k_q;
+    sc_cur_seg  = seg_q;
+    sc_cur_pos  = pos_q;
+    last_o      = 1'b0;
+    first_chunk_add_o = 1'b0;
+
+    unique case (st_q)
+      CsIdle: ;
+      CsChunk: begin
+        chunk_clear = 1'b1;
+        sc_cur_seg  = '0;
+        sc_cur_pos  = src_begin_i[0];
+        beat_d      = '0;
+        if (sc_found) begin
+          st_n  = CsSpk;
+          seg_d = sc_seg;
+          pos_d = sc_idx + 16'd1;
+          row_d = src_row_i[sc_seg] + sc_idx - src_begin_i[sc_seg];
+          neg_d = sc_neg;
+        end else begin
+          st_n = CsWb;
+        end
+      end
+
+      CsSpk: begin
+        beat_d = beat_q + 8'd1;
+        if (beat_q + 8'd1 >= wf_i) begin
+          add    = 1'b1;
+          beat_d = '0;
+          swf_n  = swf_q + 16'(wf_i) - 16'd1;
+          first_chunk_add_o = k_q == 16'd0;
+          if (sc_found) begin
+            seg_d = sc_seg;
+            pos_d = sc_idx + 16'd1;
+            row_d = src_row_i[sc_seg] + sc_idx - src_begin_i[sc_seg];
+            neg_d = sc_neg;
+          end else begin
+            st_n = CsWb;
+          end
+        end
+      end
+
+      CsWb, CsStall: begin
+        if (st_q == CsWb) begin
+          beat_d = beat_q + 8'd1;
+        end
+        if (st_q == CsStall || beat_q + 8'd1 >= vm_i) begin
+          if (st_q == CsWb) begin
+            beat_d  = '0;
+            wb      = 1'b1;
+            sbank_n = sbank_q + 16'(vm_i) - 16'd1;
+            held_d  = is_out_i ? '0 : fire;
+            hk_d    = k_q;
+          end else begin
+            kd        = hk_q;
+          end
+          if (fits) begin
+            push    = 1'b1;
+            fired_n = fired_q + 16'($countones(push_fire));
+            if (!last_chunk) begin
+              k_n  = k_q + 16'd1;
+              st_n = CsChunk;
+            end else if (32'(fcount) - 32'(fpop) + 32'($countones(push_fire)) != 0) begin
+              st_n = CsDrain;
+            end else if (fired_n != 16'd0 && hop_i != 8'd0) begin
+              st_n = CsHop;
+              beat_d = '0;
+            end else begin
+              st_n   = CsIdle;
+              last_o = 1'b1;
+            end
+          end else begin
+            st_n    = CsStall;
+            sfifo_n = sfifo_q + 16'd1;
+          end
+        end
+      end
+
+      CsDrain: begin
+        sdrain_n = sdrain_q + 16'd1;
+        if (fcount == 16'd1) begin  // this cycle's pop empties the FIFO
+          if (hop_i != 8'd0) begin
+            st_n   = CsHop;
+            beat_d = '0;
+          end else begin
+            st_n   = CsIdle;
+            last_o = 1'b1;
+          end
+        end
+      end
+
+      CsHop: begin
+        sdrain_n = sdrain_q + 16'd1;
+        beat_d   = beat_q + 8'd1;
+        if (beat_q + 8'd1 >= hop_i) begin
+          st_n   = CsIdle;
+          last_o = 1'b1;
+        end
+      end
+
+      default: st_n = CsIdle;
+    endcase
+  end
+
+
+  // A new step starts right after the last cycle of the previous one (start_i comes from the
+  // controller's barrier, which reads last_o: kept in its own block).
+  always_comb begin
+    st_d     = st_n;
+    k_d      = k_n;
+    swf_d    = swf_n;
+    sbank_d  = sbank_n;
+    sfifo_d  = sfifo_n;
+    sdrain_d = sdrain_n;
+    fired_d  = fired_n;
+    if (start_i) begin
+      k_d      = '0;
+      swf_d    = '0;
+      sbank_d  = '0;
+      sfifo_d  = '0;
+      sdrain_d = '0;
+      fired_d  = '0;
+      st_d     = (m_i != 16'd0) ? CsChunk : CsIdle;
+    end
+  end
+
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      st_q     <= CsIdle;
+      k_q      <= '0;
+      beat_q   <= '0;
+      seg_q    <= '0;
+      pos_q    <= '0;
+      row_q    <= '0;
+      neg_q    <= 1'b0;
+      held_q   <= '0;
+      hk_q     <= '0;
+      swf_q    <= '0;
+      sbank_q  <= '0;
+      sfifo_q  <= '0;
+      sdrain_q <= '0;
+      fired_q  <= '0;
+    end else begin
+      st_q     <= st_d;
+      k_q      <= k_d;
+      beat_q   <= beat_d;
+      seg_q    <= seg_d;
+      pos_q    <= pos_d;
+      row_q    <= row_d;
+      neg_q    <= neg_d;
+      held_q   <= held_d;
+      hk_q     <= hk_d;
+      swf_q    <= swf_d;
+      sbank_q  <= sbank_d;
+      sfifo_q  <= sfifo_d;
+      sdrain_q <= sdrain_d;
+      fired_q  <= fired_d;
+    end
+  end
+
+  assign busy_o     = st_q != CsIdle;
+  assign st_wf_o    = swf_n;
+  assign st_bank_o  = sbank_n;
+  assign st_fifo_o  = sfifo_n;
+  assign st_drain_o = sdrain_n;
+  assign fired_o    = fired_n;
+  assign n_wb_o     = wb ? 16'($countones(valid)) : 16'd0;
+  assign n_sat_o    = wb ? 16'($countones(sat)) : 16'd0;
+  assign n_fire_o   = (wb && !is_out_i) ? 16'($countones(fire)) : 16'd0;
+
+  snpu_spike_fifo #(.MaxD (MaxD), .NLanes (NLanes)) u_fifo (
+    .clk_i       (clk_i),
+    .rst_ni      (rst_ni),
+    .depth_i     (depth_i),
+    .push_i      (push),
+    .push_fire_i (push_fire),
+    .push_idx_i  (push_idx),
+    .fits_o      (fits),
+    .count_o     (fcount),
+    .pop_o       (fpop),
+    .head_o      (head_o)
+  );
+  assign pop_o = fpop;
+
+  // The lanes.
   for (genvar n = 0; n < NLanes; n++) begin : g_lane
     logic signed [15:0] weight;
     logic signed [31:0] bias;
     logic signed [31:0] psum;
     logic [47:0]        state_rd;
     logic [47:0]        state_new;
-    logic               fire, sat;
+    logic               lfire, lsat;
     logic               host_lane;
     logic               v_we;
     logic [VAw-1:0]     v_waddr;
     logic [47:0]        v_wdata;
+    logic [VAw-1:0]     v_raddr;
+    logic [NEts:0][VAw-1:0] xaddr;
+    logic [NEts:0][47:0]    xdata;
+    logic [15:0]            w_xr_unused;  // no extra read ports on weight and bias banks
+    logic [31:0]            b_xr_unused;
 
     assign host_lane = host_we_i && (host_lane_i == 6'(n));
 
-    snpu_sram #(.Width(16), .Depth(WDepth), .Clearable(1'b0)) u_wmem (
-      .clk_i   (clk_i),
-      .rst_ni  (rst_ni),
-      .clr_i   (1'b0),
-      .we_i    (host_lane && host_sel_i == 2'd0),
-      .waddr_i (host_addr_i[WAw-1:0]),
-      .wdata_i (host_data_i[15:0]),
-      .raddr_i (waddr_i),
-      .rdata_o (weight)
+    snpu_sram #(.Width(16), .Depth(WDepth), .Clearable(1'b0), .NXRd(0)) u_wmem (
+      .clk_i    (clk_i),
+      .rst_ni   (rst_ni),
+      .clr_i    (1'b0),
+      .we_i     (host_lane && host_sel_i == 2'd0),
+      .waddr_i  (host_addr_i[WAw-1:0]),
+      .wdata_i  (host_data_i[15:0]),
+      .raddr_i  (waddr),
+      .rdata_o  (weight),
+      .xraddr_i (WAw'(0)),
+      .xrdata_o (w_xr_unused)
     );
 
-    snpu_sram #(.Width(32), .Depth(BDepth), .Clearable(1'b0)) u_bmem (
-      .clk_i   (clk_i),
-      .rst_ni  (rst_ni),
-      .clr_i   (1'b0),
-      .we_i    (host_lane && host_sel_i == 2'd1),
-      .waddr_i (host_addr_i[BAw-1:0]),
-      .wdata_i (host_data_i[31:0]),
-      .raddr_i (baddr_i),
-      .rdata_o (bias)
+    snpu_sram #(.Width(32), .Depth(BDepth), .Clearable(1'b0), .NXRd(0)) u_bmem (
+      .clk_i    (clk_i),
+      .rst_ni   (rst_ni),
+      .clr_i    (1'b0),
+      .we_i     (host_lane && host_sel_i == 2'd1),
+      .waddr_i  (host_addr_i[BAw-1:0]),
+      .wdata_i  (host_data_i[31:0]),
+      .raddr_i  (baddr),
+      .rdata_o  (bias),
+      .xraddr_i (BAw'(0)),
+      .xrdata_o (b_xr_unused)
     );
 
-    // The write port is the neuron write-back while running, the host DMA otherwise.
-    assign v_we    = (wb_i && lane_valid_i[n]) || (host_lane && host_sel_i == 2'd2);
-    assign v_waddr = wb_i ? vaddr_i : host_addr_i[VAw-1:0];
-    assign v_wdata = wb_i ? state_new : host_data_i;
+    // Write port: the neuron write-back while running, the host DMA otherwise. Read ports:
+    // the datapath, the host (read-back of acc) and one per ETS lane.
+    assign v_we    = (wb && valid[n]) || (host_lane && host_sel_i == 2'd2);
+    assign v_waddr = wb ? vaddr : host_addr_i[VAw-1:0];
+    assign v_wdata = wb ? state_new : host_data_i;
+    assign v_raddr = vaddr;
+    assign xaddr[0] = host_vaddr_i;
+    for (genvar e = 0; e < NEts; e++) begin : g_ets
+      assign xaddr[e+1] = ets_vaddr_i[e];
+      assign ets_state_o[(n*NEts+e)*48 +: 48] = xdata[e+1];
+    end
+    assign host_state_o[n*48 +: 48] = xdata[0];
 
-    snpu_sram #(.Width(48), .Depth(VDepth), .Clearable(1'b1)) u_vmem (
-      .clk_i   (clk_i),
-      .rst_ni  (rst_ni),
-      .clr_i   (clr_i),
-      .we_i    (v_we),
-      .waddr_i (v_waddr),
-      .wdata_i (v_wdata),
-      .raddr_i (vaddr_i),
-      .rdata_o (state_rd)
+    snpu_sram #(.Width(48), .Depth(VDepth), .Clearable(1'b1), .NXRd(NEts + 1)) u_vmem (
+      .clk_i    (clk_i),
+      .rst_ni   (rst_ni),
+      .clr_i    (clr_i),
+      .we_i     (v_we),
+      .waddr_i  (v_waddr),
+      .wdata_i  (v_wdata),
+      .raddr_i  (v_raddr),
+      .rdata_o  (state_rd),
+      .xraddr_i (xaddr),
+      .xrdata_o (xdata)
     );
 
     snpu_ac_lane u_lane (
       .clk_i    (clk_i),
       .rst_ni   (rst_ni),
-      .clear_i  (chunk_clear_i),
-      .add_i    (add_i),
-      .neg_i    (neg_i),
+      .clear_i  (chunk_clear),
+      .add_i    (add),
+      .neg_i    (neg_q),
       .weight_i (weight),
       .psum_o   (psum)
     );
@@ -108,13 +449,12 @@ module snpu_core #(
       .bias_i      (bias),
       .psum_i      (psum),
       .state_o     (state_new),
-      .fire_o      (fire),
-      .sat_o       (sat)
+      .fire_o      (lfire),
+      .sat_o       (lsat)
     );
 
-    assign fire_o[n]  = fire && lane_valid_i[n];
-    assign sat_o[n]   = sat && lane_valid_i[n];
-    assign state_o[n*48 +: 48] = state_rd;
+    assign fire[n] = lfire && valid[n];
+    assign sat[n]  = lsat && valid[n];
   end
 
 endmodule

@@ -31,6 +31,7 @@ package snpu_pkg;
   localparam logic [3:0] RdState   = 4'd3;  // addr packed as SpState
   localparam logic [3:0] RdActive  = 4'd4;  // addr: p
   localparam logic [3:0] RdLayerCnt = 4'd5; // addr: layer*2 + {0: spikes, 1: ac}
+  localparam logic [3:0] RdCoreBusy = 4'd6; // addr: core
 
   // Layer descriptor fields (host-expanded: nc, chunks and the per-lane bases are the
   // host DMA's layout of the descriptor's w_off / b_off over cores and lanes).
@@ -59,9 +60,13 @@ package snpu_pkg;
   localparam int CfgEncLanes = 9;
   localparam int CfgWf      = 10;
   localparam int CfgVm      = 11;
-  localparam int CfgNum     = 12;
+  localparam int CfgDepth   = 12;  // spike FIFO depth D
+  localparam int CfgHop     = 13;  // router latency H
+  localparam int CfgEtsLanes = 14;
+  localparam int CfgNum     = 15;
 
-  // Performance counters, in the order of sim::Counters where they exist.
+  // Performance counters, in the order of sim::Counters where they exist; stalls and busy
+  // cycles use the keys of docs/architecture.md (v1.1).
   localparam int CntCycles     = 0;
   localparam int CntSteps      = 1;   // sample_steps
   localparam int CntInSpikes   = 2;
@@ -75,13 +80,16 @@ package snpu_pkg;
   localparam int CntVReads     = 10;
   localparam int CntVWrites    = 11;
   localparam int CntRng        = 12;
-  localparam int CntStWf       = 13;  // stall weight_fetch
-  localparam int CntStBank     = 14;  // stall bank_conflict
-  localparam int CntStEts      = 15;  // stall ets_wait
-  localparam int CntBusyEnc    = 16;
-  localparam int CntBusyCore   = 17;
-  localparam int CntBusyEts    = 18;
-  localparam int CntNum        = 19;
+  localparam int CntStWf       = 13;  // stalls: weight_fetch
+  localparam int CntStBank     = 14;  // bank_conflict
+  localparam int CntStFifo     = 15;  // fifo_full
+  localparam int CntStDrain    = 16;  // spike_drain
+  localparam int CntStEts      = 17;  // ets_wait
+  localparam int CntBusyCtrl   = 18;  // busy: controller
+  localparam int CntBusyEnc    = 19;  // encoder
+  localparam int CntBusyRouter = 20;  // router
+  localparam int CntBusyEts    = 21;  // ets
+  localparam int CntNum        = 22;
 
   localparam int AccBits = 48;
 

@@ -6,6 +6,8 @@ module snpu_sram #(
   parameter int Width     = 32,
   parameter int Depth     = 64,
   parameter bit Clearable = 1'b0,
+  parameter int NXRd      = 0,     // extra read ports (the ETS lanes read the vmem banks)
+  localparam int NX = (NXRd > 0) ? NXRd : 1,
   localparam int Aw = (Depth > 1) ? $clog2(Depth) : 1
 ) (
   input  logic             clk_i,
@@ -15,7 +17,9 @@ module snpu_sram #(
   input  logic [Aw-1:0]    waddr_i,
   input  logic [Width-1:0] wdata_i,
   input  logic [Aw-1:0]    raddr_i,
-  output logic [Width-1:0] rdata_o
+  output logic [Width-1:0] rdata_o,
+  input  logic [NX-1:0][Aw-1:0]    xraddr_i,
+  output logic [NX-1:0][Width-1:0] xrdata_o
 );
 
   logic [Width-1:0] mem_q [Depth];
@@ -38,8 +42,14 @@ module snpu_sram #(
       end
     end
     assign rdata_o = valid_q[raddr_i] ? mem_q[raddr_i] : '0;
+    for (genvar x = 0; x < NX; x++) begin : g_x
+      assign xrdata_o[x] = (x < NXRd && valid_q[xraddr_i[x]]) ? mem_q[xraddr_i[x]] : '0;
+    end
   end else begin : g_plain
     assign rdata_o = mem_q[raddr_i];
+    for (genvar x = 0; x < NX; x++) begin : g_x
+      assign xrdata_o[x] = (x < NXRd) ? mem_q[xraddr_i[x]] : '0;
+    end
   end
 
 endmodule

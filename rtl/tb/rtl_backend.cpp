@@ -1,0 +1,399 @@
+#include "rtl/tb/rtl_backend.hpp"
+
+#include "compiler/isa/program_io.hpp"
+#include "sim/golden/golden_backend.hpp"
+#include "workloads/io/error.hpp"
+
+#include "Vsnpu_top.h"
+#include "snpu_params.h"
+#include "verilated.h"
+#include "verilated_cov.h"
+#include "verilated_fst_c.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+
+namespace spikenerf::rtl {
+
+namespace {
+
+// Host port address spaces and register indices: the localparams of rtl/src/snpu_pkg.sv.
+enum : uint8_t { SpCode = 0, SpLayer = 1, SpCfg = 2, SpRate = 3, SpSample = 4, SpWeight = 5, SpBias = 6 };
+enum : uint8_t { RdStatus = 0, RdCounter = 1, RdTact = 2, RdState = 3, RdActive = 4, RdLayerCnt = 5, RdCoreBusy = 6 };
+enum : uint32_t {
+  LdKind = 0, LdNout = 1, LdThr = 2, LdNc = 3, LdChunks = 4, LdWBase = 5, LdBBase = 6, LdVBase = 7,
+  LdNsrc = 8, LdSeg = 9, LdFields = 32
+};
+enum : uint32_t {
+  CfgSeed = 0, CfgCoding = 1, CfgTau = 2, CfgNin = 3, CfgVbits = 4, CfgRays = 5, CfgSpr = 6, CfgCores = 7,
+  CfgLanes = 8, CfgEncLanes = 9, CfgWf = 10, CfgVm = 11, CfgDepth = 12, CfgHop = 13, CfgEtsLanes = 14
+};
+enum : uint32_t {
+  CntCycles = 0, CntSteps, CntInSpikes, CntSpikes, CntAc, CntBias, CntSat, CntEtsStop, CntEtsCont, CntWReads,
+  CntVReads, CntVWrites, CntRng, CntStWf, CntStBank, CntStFifo, CntStDrain, CntStEts, CntBusyCtrl, CntBusyEnc,
+  CntBusyRouter, CntBusyEts, CntNum
+};
+
+uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
+
+uint32_t pack(uint32_t core, uint32_t lane, uint32_t local) { return core << 26 | lane << 20 | local; }
+
+std::atomic<int> g_instances{0};
+
+// Where each layer lives in the per-lane banks (the host DMA's layout, docs/verification.md).
+struct LayerLayout {
+  uint32_t nc = 0, chunks0 = 0, wbase = 0, bbase = 0, vbase = 0;
+};
+
+// The runtime configuration registers for an architecture (docs/architecture.md, v1/v1.1).
+struct ArchRegs {
+  uint32_t cores, lanes, enc, ets, wf, vm, hop, depth;
+};
+
+ArchRegs arch_regs(const arch::ArchSpec& a) {
+  ArchRegs r{};
+  r.cores = a.cores;
+  r.lanes = a.lanes_per_core;
+  r.enc = a.encoder.lanes;
+  r.ets = a.ets.lanes;
+  r.wf = static_cast<uint32_t>(ceil_div(uint64_t{a.lanes_per_core} * a.weight_bits, a.weight_sram.row_bits()));
+  r.vm = a.vmem_sram.ports >= 2 ? 1 : 2;
+  r.hop = a.router.hop_cycles * arch::broadcast_hops(a.router.topology, a.cores);
+  r.depth = a.spike_fifo.depth;
+  return r;
+}
+
+}  // namespace
+
+RtlLimits rtl_limits() {
+  using namespace params;
+  return {kArch,    kNCores,   kNLanes, kELanes, kNEts,  kMaxD,   kMaxH,   kMaxP,
+          kMaxL,    kMaxIn,    kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage};
+}
+
+struct RtlBackend::Impl {
+  isa::Program prog;
+  arch::ArchSpec arch;
+  RtlOptions opt;
+  ArchRegs regs{};
+  std::unique_ptr<VerilatedContext> ctx;
+  std::unique_ptr<Vsnpu_top> top;
+  std::unique_ptr<VerilatedFstC> fst;
+  uint64_t ticks = 0;
+  std::vector<std::vector<LayerLayout>> layout;  // per net
+  int loaded_net = -1;                           // whose code and descriptors are loaded
+  int last_net = 0;
+
+  // One clock cycle: falling then rising edge (no global main_time: the context keeps time).
+  void tick() {
+    top->clk_i = 0;
+    top->eval();
+    if (fst) fst->dump(ctx->time());
+    ctx->timeInc(1);
+    top->clk_i = 1;
+    top->eval();
+    if (fst) fst->dump(ctx->time());
+    ctx->timeInc(1);
+    ++ticks;
+  }
+  void reset() {
+    top->rst_ni = 0;
+    top->host_we_i = 0;
+    top->start_i = 0;
+    tick();
+    tick();
+    top->rst_ni = 1;
+    tick();
+  }
+  void write(uint8_t sel, uint32_t addr, uint64_t data) {
+    top->host_we_i = 1;
+    top->host_sel_i = sel;
+    top->host_addr_i = addr;
+    top->host_data_i = data;
+    tick();
+    top->host_we_i = 0;
+  }
+  uint64_t read(uint8_t sel, uint32_t addr) {
+    top->host_rsel_i = sel;
+    top->host_raddr_i = addr;
+    top->eval();
+    return top->host_rdata_o;
+  }
+
+  void check_fits() {
+    const RtlLimits L = rtl_limits();
+    const auto need = [&](const char* what, uint64_t v, uint64_t max) {
+      if (v > max)
+        fail("rtl: arch {}: {} = {} exceeds the verilated model's {} (rebuild with SPIKENERF_RTL_ARCH=<a larger spec>, "
+             "now '{}')",
+             arch.name, what, v, max, L.arch);
+    };
+    if (arch.kind != arch::Kind::SNN) fail("rtl: arch {}: kind must be snn, not ann", arch.name);
+    need("cores", regs.cores, static_cast<uint64_t>(L.cores));
+    need("lanes_per_core", regs.lanes, static_cast<uint64_t>(L.lanes));
+    need("encoder.lanes", regs.enc, static_cast<uint64_t>(L.enc_lanes));
+    need("ets.lanes", regs.ets, static_cast<uint64_t>(L.ets_lanes));
+    need("spike_fifo.depth", regs.depth, static_cast<uint64_t>(L.fifo_ring));
+    need("router latency (hop_cycles x hops)", regs.hop, static_cast<uint64_t>(L.max_hop));
+    need("weight fetch cycles", regs.wf, 255);
+    if (regs.depth < regs.lanes)
+      fail("rtl: arch {}: spike_fifo.depth {} < lanes_per_core {}", arch.name, regs.depth, regs.lanes);
+    for (size_t k = 0; k < prog.nets.size(); ++k) {
+      const isa::Network& n = prog.nets[k];
+      const auto nneed = [&](const char* what, uint64_t v, uint64_t max) {
+        if (v > max) fail("rtl: net {}: {} = {} exceeds the verilated model's {}", k, what, v, max);
+      };
+      nneed("layers", n.layers.size(), static_cast<uint64_t>(L.max_layers));
+      nneed("n_inputs", n.consts.n_inputs, static_cast<uint64_t>(L.max_inputs));
+      nneed("code words", n.code.size(), static_cast<uint64_t>(L.max_code));
+      for (size_t l = 0; l < n.layers.size(); ++l) {
+        nneed("layer n_out", n.layers[l].n_out, static_cast<uint64_t>(L.max_width));
+        nneed("layer thr_exp", n.layers[l].thr_exp, 63);
+      }
+      if (n.consts.weight_bits > arch.weight_bits || n.consts.vmem_bits > arch.vmem_bits)
+        fail("rtl: net {}: program needs weight_bits {} / vmem_bits {}, arch {} has {} / {}", k, n.consts.weight_bits,
+             n.consts.vmem_bits, arch.name, arch.weight_bits, arch.vmem_bits);
+    }
+  }
+
+  // Weights and biases of every network go in once, each layer at its own per-lane base:
+  // neuron o of a layer is core c = o / n_c, chunk k = j / N, lane j mod N (j = o - c n_c).
+  void load_parameters() {
+    const RtlLimits L = rtl_limits();
+    uint64_t wcur = 0, bcur = 0;
+    layout.assign(prog.nets.size(), {});
+    for (size_t k = 0; k < prog.nets.size(); ++k) {
+      const isa::Network& n = prog.nets[k];
+      for (const auto& d : n.layers) {
+        LayerLayout ll;
+        ll.nc = static_cast<uint32_t>(ceil_div(d.n_out, regs.cores));
+        ll.chunks0 = static_cast<uint32_t>(ceil_div(ll.nc, regs.lanes));
+        uint32_t rows = 0;
+        for (const auto& s : d.src) rows = std::max(rows, s.row + s.n);
+        ll.wbase = static_cast<uint32_t>(wcur);
+        ll.bbase = static_cast<uint32_t>(bcur);
+        wcur += uint64_t{rows} * ll.chunks0;
+        bcur += ll.chunks0;
+        if (wcur > static_cast<uint64_t>(L.weight_depth) || bcur > static_cast<uint64_t>(L.bias_depth))
+          fail("rtl: net {}: weights need {} and biases {} words per lane bank, the model has {} and {}", k, wcur,
+               bcur, L.weight_depth, L.bias_depth);
+        for (uint32_t o = 0; o < d.n_out; ++o) {
+          const uint32_t c = o / ll.nc, j = o - c * ll.nc, ch = j / regs.lanes, lane = j % regs.lanes;
+          for (uint32_t r = 0; r < rows; ++r)
+            write(SpWeight, pack(c, lane, ll.wbase + r * ll.chunks0 + ch),
+                  static_cast<uint16_t>(n.weights[d.w_off + size_t{r} * d.n_out + o]));
+          write(SpBias, pack(c, lane, ll.bbase + ch), static_cast<uint32_t>(n.biases[d.b_off + o]));
+        }
+        layout[k].push_back(ll);
+      }
+    }
+  }
+
+  void load_network(int k, uint32_t P, uint32_t rays, uint32_t spr) {
+    const isa::Network& n = prog.nets[static_cast<size_t>(k)];
+    if (loaded_net != k) {
+      for (size_t i = 0; i < n.code.size(); ++i) write(SpCode, static_cast<uint32_t>(i), n.code[i].encode());
+    }
+    uint64_t vcur = 0;
+    for (size_t l = 0; l < n.layers.size(); ++l) {
+      LayerLayout& ll = layout[static_cast<size_t>(k)][l];
+      ll.vbase = static_cast<uint32_t>(vcur);
+      vcur += uint64_t{P} * ll.chunks0;
+    }
+    if (vcur > static_cast<uint64_t>(rtl_limits().vmem_depth))
+      fail("rtl: net {}: {} samples need {} vmem words per lane bank, the model has {}", k, P, vcur,
+           rtl_limits().vmem_depth);
+    for (size_t l = 0; l < n.layers.size(); ++l) {
+      const isa::LayerDesc& d = n.layers[l];
+      const LayerLayout& ll = layout[static_cast<size_t>(k)][l];
+      const uint32_t base = static_cast<uint32_t>(l) * LdFields;
+      const uint32_t f[] = {static_cast<uint32_t>(d.kind), d.n_out, d.thr_exp, ll.nc, ll.chunks0, ll.wbase, ll.bbase,
+                            ll.vbase, static_cast<uint32_t>(d.src.size())};
+      for (uint32_t i = 0; i < 9; ++i) write(SpLayer, base + i, f[i]);
+      for (size_t s = 0; s < 4; ++s) {
+        const isa::Segment g = s < d.src.size() ? d.src[s] : isa::Segment{};
+        const uint32_t sf[] = {static_cast<uint32_t>(g.kind), g.layer, g.begin, g.n, g.row};
+        for (uint32_t i = 0; i < 5; ++i) write(SpLayer, base + LdSeg + 5 * static_cast<uint32_t>(s) + i, sf[i]);
+      }
+    }
+    const isa::Consts& c = n.consts;
+    const std::pair<uint32_t, uint64_t> cfg[] = {
+        {CfgSeed, c.seed},       {CfgCoding, static_cast<uint32_t>(c.coding)},
+        {CfgTau, c.tau},         {CfgNin, c.n_inputs},
+        {CfgVbits, c.vmem_bits}, {CfgRays, rays},
+        {CfgSpr, spr},           {CfgCores, regs.cores},
+        {CfgLanes, regs.lanes},  {CfgEncLanes, regs.enc},
+        {CfgWf, regs.wf},        {CfgVm, regs.vm},
+        {CfgDepth, regs.depth},  {CfgHop, regs.hop},
+        {CfgEtsLanes, regs.ets}};
+    for (const auto& [a, v] : cfg) write(SpCfg, a, v);
+    loaded_net = k;
+  }
+
+  // Reads neuron o of layer l, sample p (v of IF layers, acc of OUT layers), sign-extended.
+  int64_t state(int k, uint32_t l, uint32_t o, uint32_t p) {
+    const LayerLayout& ll = layout[static_cast<size_t>(k)][l];
+    const uint32_t c = o / ll.nc, j = o - c * ll.nc, ch = j / regs.lanes, lane = j % regs.lanes;
+    return static_cast<int64_t>(read(RdState, pack(c, lane, ll.vbase + p * ll.chunks0 + ch)));
+  }
+
+  // One hardware packet (at most MaxP samples): DMA in, run, DMA out.
+  void run_packet(const sim::FixedBatch& b, int ray0, int rays, sim::BackendResult& r) {
+    const isa::Network& net = prog.nets[static_cast<size_t>(b.net)];
+    const uint32_t S = static_cast<uint32_t>(b.samples_per_ray);
+    const uint32_t P = static_cast<uint32_t>(rays) * S;
+    const size_t p0 = static_cast<size_t>(ray0) * S;
+    const uint32_t n_in = net.consts.n_inputs;
+    load_network(b.net, P, static_cast<uint32_t>(rays), S);
+    for (uint32_t p = 0; p < P; ++p) {
+      for (uint32_t i = 0; i < n_in; ++i)
+        write(SpRate, p * static_cast<uint32_t>(params::kMaxIn) + i,
+              static_cast<uint32_t>(b.in[(p0 + p) * n_in + i]));
+      write(SpSample, p, uint64_t{b.sample_id[p0 + p]} | uint64_t{b.delta[p0 + p]} << 32);
+    }
+    top->start_i = 1;
+    tick();
+    top->start_i = 0;
+    // A validated program terminates; the bound turns a hardware hang into an error.
+    const uint64_t limit = uint64_t{1} << 36;
+    uint64_t n = 0;
+    while (!top->done_o) {
+      tick();
+      if (++n > limit) fail("rtl: no HALT after {} cycles (net {}, {} samples)", limit, b.net, P);
+    }
+
+    sim::Counters c;
+    const auto cnt = [&](uint32_t i) { return read(RdCounter, i); };
+    c.samples = P;
+    c.sample_steps = cnt(CntSteps);
+    c.input_spikes = cnt(CntInSpikes);
+    c.spikes = cnt(CntSpikes);
+    c.ac = cnt(CntAc);
+    c.bias_add = cnt(CntBias);
+    c.saturations = cnt(CntSat);
+    c.ets_stopped = cnt(CntEtsStop);
+    c.ets_continued = cnt(CntEtsCont);
+    c.weight_reads = cnt(CntWReads);
+    c.vmem_reads = cnt(CntVReads);
+    c.vmem_writes = cnt(CntVWrites);
+    c.rng_calls = cnt(CntRng);
+    c.cycles = cnt(CntCycles);
+    const size_t L = net.layers.size();
+    c.spikes_per_layer.resize(L);
+    c.ac_per_layer.resize(L);
+    for (size_t l = 0; l < L; ++l) {
+      c.spikes_per_layer[l] = read(RdLayerCnt, static_cast<uint32_t>(2 * l));
+      c.ac_per_layer[l] = read(RdLayerCnt, static_cast<uint32_t>(2 * l + 1));
+    }
+    c.stalls = {{"weight_fetch", cnt(CntStWf)},
+                {"bank_conflict", cnt(CntStBank)},
+                {"fifo_full", cnt(CntStFifo)},
+                {"spike_drain", cnt(CntStDrain)},
+                {"ets_wait", cnt(CntStEts)}};
+    // dma: 32-bit words moved by the host port (sample id, δ, inputs in; 4 acc, t_act out).
+    c.busy = {{"controller", cnt(CntBusyCtrl)},
+              {"encoder", cnt(CntBusyEnc)},
+              {"router", cnt(CntBusyRouter)},
+              {"ets", cnt(CntBusyEts)},
+              {"dma", uint64_t{P} * (n_in + 2) + uint64_t{P} * (4 + 1)}};
+    for (uint32_t k = 0; k < regs.cores; ++k) c.busy[fmt::format("core{}", k)] = read(RdCoreBusy, k);
+
+    const isa::OutputRef o = isa::output_ref(prog, static_cast<size_t>(b.net));
+    const uint32_t lay[4] = {o.sigma_layer, o.rgb_layer, o.rgb_layer, o.rgb_layer};
+    const uint32_t neu[4] = {o.sigma_neuron, o.rgb_neuron, o.rgb_neuron + 1, o.rgb_neuron + 2};
+    for (uint32_t p = 0; p < P; ++p) {
+      const uint16_t t = static_cast<uint16_t>(read(RdTact, p));
+      r.t_actual[p0 + p] = t;
+      for (size_t q = 0; q < 4; ++q) {
+        const int64_t a = state(b.net, lay[q], neu[q], p);
+        r.raw[(p0 + p) * 4 + q] = a;
+        r.values[(p0 + p) * 4 + q] = sim::decode_output(a, t, net.layers[lay[q]].thr_exp);
+      }
+    }
+    r.counters.add(c);
+    last_net = b.net;
+  }
+};
+
+RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOptions o) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.prog = p;
+  m.arch = a;
+  m.opt = std::move(o);
+  isa::validate_program(m.prog, "rtl");
+  if (m.opt.check_arch_hash && m.prog.arch_hash != arch::arch_hash(m.arch))
+    fail("rtl: program was compiled for arch hash {:#018x}, but arch {} has hash {:#018x}", m.prog.arch_hash,
+         m.arch.name, arch::arch_hash(m.arch));
+  if (m.arch.kind != arch::Kind::SNN) fail("rtl: arch {}: kind must be snn, not ann", m.arch.name);
+  m.regs = arch_regs(m.arch);
+  m.check_fits();
+  m.ctx = std::make_unique<VerilatedContext>();
+  m.ctx->debug(0);
+  m.ctx->randReset(0);
+  if (!m.opt.fst_trace.empty()) m.ctx->traceEverOn(true);
+  m.top = std::make_unique<Vsnpu_top>(m.ctx.get(), "snpu");
+  if (!m.opt.fst_trace.empty()) {
+    m.fst = std::make_unique<VerilatedFstC>();
+    m.top->trace(m.fst.get(), 99);
+    m.fst->open(m.opt.fst_trace.c_str());
+    if (!m.fst->isOpen()) fail("rtl: cannot open FST trace {}", m.opt.fst_trace);
+  }
+  m.reset();
+  m.load_parameters();
+}
+
+RtlBackend::~RtlBackend() {
+  Impl& m = *impl_;
+  if (m.fst) m.fst->close();
+  if (m.top) m.top->final();
+  if (params::kCoverage && m.ctx) {
+    std::string path = m.opt.coverage_file;
+    if (path.empty()) {
+      const char* dir = std::getenv("SPIKENERF_RTL_COVERAGE_DIR");
+      if (dir && *dir) path = fmt::format("{}/rtl_{}_{}.dat", dir, static_cast<long>(::getpid()), g_instances++);
+    }
+    if (!path.empty()) m.ctx->coveragep()->write(path.c_str());
+  }
+}
+
+sim::BackendResult RtlBackend::run(const sim::SampleBatch& batch) {
+  return run_fixed(sim::quantize_inputs(batch, impl_->prog));
+}
+
+sim::BackendResult RtlBackend::run_fixed(const sim::FixedBatch& b) {
+  Impl& m = *impl_;
+  if (b.net < 0 || static_cast<size_t>(b.net) >= m.prog.nets.size())
+    fail("rtl: batch net {} but the program has {} network(s)", b.net, m.prog.nets.size());
+  const isa::Network& net = m.prog.nets[static_cast<size_t>(b.net)];
+  const size_t P = static_cast<size_t>(b.n_samples());
+  if (b.n_inputs != static_cast<int>(net.consts.n_inputs))
+    fail("rtl: batch has {} inputs per sample, network expects {}", b.n_inputs, net.consts.n_inputs);
+  if (b.in.size() != P * net.consts.n_inputs || b.delta.size() != P || b.sample_id.size() != P)
+    fail("rtl: fixed batch field sizes do not match {} samples", P);
+  sim::BackendResult r;
+  r.n_outputs = 4;
+  if (P == 0) return r;
+  r.values.resize(P * 4);
+  r.raw.resize(P * 4);
+  r.t_actual.resize(P);
+  r.counters.spikes_per_layer.assign(net.layers.size(), 0);
+  r.counters.ac_per_layer.assign(net.layers.size(), 0);
+  // A batch larger than the packet memory runs as several hardware packets of whole rays
+  // (docs/architecture.md, "RTL and the cycle model").
+  const int S = b.samples_per_ray;
+  if (S > params::kMaxP)
+    fail("rtl: {} samples per ray exceed the model's packet of {} samples", S, params::kMaxP);
+  const int rays_per_packet = params::kMaxP / S;
+  for (int r0 = 0; r0 < b.n_rays; r0 += rays_per_packet)
+    m.run_packet(b, r0, std::min(rays_per_packet, b.n_rays - r0), r);
+  return r;
+}
+
+int64_t RtlBackend::state(uint32_t l, uint32_t o, uint32_t p) { return impl_->state(impl_->last_net, l, o, p); }
+bool RtlBackend::active(uint32_t p) { return impl_->read(RdActive, p) != 0; }
+uint64_t RtlBackend::total_ticks() const { return impl_->ticks; }
+
+}  // namespace spikenerf::rtl

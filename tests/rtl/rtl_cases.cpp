@@ -1,0 +1,135 @@
+#include "tests/rtl/rtl_cases.hpp"
+
+#include "compiler/isa/random_program.hpp"
+#include "rtl/tb/rtl_backend.hpp"
+#include "sim/golden/golden_backend.hpp"
+#include "sim/systemc/systemc_backend.hpp"
+
+#include <fmt/format.h>
+
+#include <random>
+
+namespace spikenerf::test {
+
+arch::ArchSpec random_arch(uint64_t seed) {
+  const rtl::RtlLimits L = rtl::rtl_limits();
+  std::mt19937_64 g(seed * 0x9E3779B97F4A7C15ull + 17);
+  const auto uni = [&](uint32_t lo, uint32_t hi) { return lo + static_cast<uint32_t>(g() % (hi - lo + 1)); };
+  arch::ArchSpec a = arch::load_arch_named(L.arch);
+  a.name = fmt::format("random{}", seed);
+  a.cores = uni(1, static_cast<uint32_t>(L.cores));
+  a.lanes_per_core = uni(1, static_cast<uint32_t>(L.lanes));
+  a.encoder.lanes = uni(1, static_cast<uint32_t>(L.enc_lanes));
+  a.ets.lanes = uni(1, static_cast<uint32_t>(L.ets_lanes));
+  // wf = ceil(N * 16 / (width * banks)) in 1..4.
+  const uint32_t wf = uni(1, 4);
+  a.weight_sram.banks = uni(1, 2);
+  a.weight_sram.width_bits = std::max<uint32_t>(1, (a.lanes_per_core * a.weight_bits + wf * a.weight_sram.banks - 1) /
+                                                       (wf * a.weight_sram.banks));
+  a.vmem_sram.ports = uni(1, 2);
+  a.spike_fifo.depth = uni(a.lanes_per_core, static_cast<uint32_t>(L.fifo_ring));
+  const arch::Topology topo[3] = {arch::Topology::CROSSBAR, arch::Topology::RING, arch::Topology::MESH};
+  a.router.topology = topo[uni(0, 2)];
+  a.router.hop_cycles = uni(1, 2);
+  return a;
+}
+
+namespace {
+
+std::string summary(const arch::ArchSpec& a) {
+  return fmt::format("C={} N={} E={} L={} W={}x{} vports={} D={} {} hop={}", a.cores, a.lanes_per_core,
+                     a.encoder.lanes, a.ets.lanes, a.weight_sram.width_bits, a.weight_sram.banks, a.vmem_sram.ports,
+                     a.spike_fifo.depth, arch::to_string(a.router.topology), a.router.hop_cycles);
+}
+
+void cmp(std::string& out, const char* what, uint64_t a, uint64_t b) {
+  if (a != b) out += fmt::format(" {}: {} vs {};", what, a, b);
+}
+
+}  // namespace
+
+std::string diff_functional_counters(const sim::Counters& g, const sim::Counters& o) {
+  std::string d;
+  cmp(d, "samples", g.samples, o.samples);
+  cmp(d, "sample_steps", g.sample_steps, o.sample_steps);
+  cmp(d, "input_spikes", g.input_spikes, o.input_spikes);
+  cmp(d, "spikes", g.spikes, o.spikes);
+  cmp(d, "ac", g.ac, o.ac);
+  cmp(d, "bias_add", g.bias_add, o.bias_add);
+  cmp(d, "saturations", g.saturations, o.saturations);
+  cmp(d, "ets_stopped", g.ets_stopped, o.ets_stopped);
+  cmp(d, "ets_continued", g.ets_continued, o.ets_continued);
+  cmp(d, "weight_reads", g.weight_reads, o.weight_reads);
+  cmp(d, "vmem_reads", g.vmem_reads, o.vmem_reads);
+  cmp(d, "vmem_writes", g.vmem_writes, o.vmem_writes);
+  cmp(d, "rng_calls", g.rng_calls, o.rng_calls);
+  if (g.spikes_per_layer != o.spikes_per_layer) d += " spikes_per_layer differ;";
+  if (g.ac_per_layer != o.ac_per_layer) d += " ac_per_layer differ;";
+  return d;
+}
+
+std::string diff_timing_counters(const sim::Counters& s, const sim::Counters& r) {
+  std::string d;
+  cmp(d, "cycles", s.cycles, r.cycles);
+  for (const auto& [k, v] : s.stalls) {
+    const auto it = r.stalls.find(k);
+    cmp(d, ("stall " + k).c_str(), v, it == r.stalls.end() ? ~uint64_t{0} : it->second);
+  }
+  for (const auto& [k, v] : s.busy) {
+    const auto it = r.busy.find(k);
+    cmp(d, ("busy " + k).c_str(), v, it == r.busy.end() ? ~uint64_t{0} : it->second);
+  }
+  if (s.stalls.size() != r.stalls.size()) d += " stall keys differ;";
+  if (s.busy.size() != r.busy.size()) d += " busy keys differ;";
+  return d;
+}
+
+CaseResult run_case(uint64_t seed, bool with_systemc) {
+  CaseResult res;
+  res.seed = seed;
+  std::mt19937_64 g(seed ^ 0xA5A5A5A5u);
+  isa::RandomProgramOptions po;
+  po.max_width = 40;
+  po.max_T = 10;
+  const isa::Program prog = isa::random_program(seed, po);
+  const arch::ArchSpec a = random_arch(seed);
+  res.arch = summary(a);
+  const int net = static_cast<int>(g() % prog.nets.size());
+  const int rays = 1 + static_cast<int>(g() % 4);
+  const int spr = 1 + static_cast<int>(g() % 6);
+  const sim::FixedBatch fb = sim::quantize_inputs(sim::random_batch(seed, prog, net, rays, spr), prog);
+  res.samples = static_cast<size_t>(fb.n_samples());
+
+  sim::GoldenBackend golden(prog);
+  const sim::BackendResult gr = golden.run_fixed(fb);
+  rtl::RtlOptions ro;
+  ro.check_arch_hash = false;
+  rtl::RtlBackend rtl(prog, a, ro);
+  const sim::BackendResult rr = rtl.run_fixed(fb);
+  res.rtl_cycles = rr.counters.cycles;
+
+  for (size_t i = 0; i < gr.raw.size(); ++i)
+    if (i >= rr.raw.size() || gr.raw[i] != rr.raw[i]) {
+      res.mismatches.push_back(fmt::format("raw[{}] (sample {}, output {}): golden {} rtl {}", i, i / 4, i % 4,
+                                           gr.raw[i], i < rr.raw.size() ? rr.raw[i] : 0));
+      break;
+    }
+  if (gr.t_actual != rr.t_actual) res.mismatches.push_back("t_act differs");
+  if (gr.values != rr.values) res.mismatches.push_back("decoded values differ");
+  const std::string fc = diff_functional_counters(gr.counters, rr.counters);
+  if (!fc.empty()) res.mismatches.push_back("counters (golden vs rtl):" + fc);
+
+  if (with_systemc) {
+    sim::SystemcOptions so;
+    so.check_arch_hash = false;
+    sim::SystemcBackend sc(prog, a, so);
+    const sim::BackendResult sr = sc.run_fixed(fb);
+    res.systemc_cycles = sr.counters.cycles;
+    if (sr.raw != gr.raw) res.mismatches.push_back("systemc raw differs from golden");
+    const std::string tc = diff_timing_counters(sr.counters, rr.counters);
+    if (!tc.empty()) res.mismatches.push_back("timing (systemc vs rtl):" + tc);
+  }
+  return res;
+}
+
+}  // namespace spikenerf::test

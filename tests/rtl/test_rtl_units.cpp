@@ -1,0 +1,352 @@
+// Per-module benches of rtl/src against the numerics contract (docs/numerics.md, docs/isa.md),
+// with every hard case: a potential exactly at threshold, several threshold-widths in one
+// step, saturation at both rails, the ETS cut crossed within one LSB; the spike FIFO's
+// admission rule; and whole-machine cases through the rtl backend against golden, with a
+// hand-counted cycle total.
+#include "compiler/isa/numerics.hpp"
+#include "rtl/tb/rtl_backend.hpp"
+#include "rtl/tb/unit_benches.hpp"
+#include "sim/golden/golden_backend.hpp"
+#include "tests/rtl/rtl_cases.hpp"
+#include "tests/sim_golden/tiny_programs.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace spikenerf::test {
+namespace {
+
+using rtl::NeuronIo;
+
+// docs/isa.md, LAYER, written directly: one saturation, fire on z >= 2^F, reset by subtraction.
+NeuronIo neuron_ref(NeuronIo io) {
+  const int64_t sum = io.state + io.bias + io.psum;
+  const int64_t lo = io.is_out ? num::kAccMin : num::vmem_min(io.vmem_bits);
+  const int64_t hi = io.is_out ? num::kAccMax : num::vmem_max(io.vmem_bits);
+  bool sat = false;
+  const int64_t z = num::sat(sum, lo, hi, sat);
+  io.sat = sat;
+  io.fire = !io.is_out && io.thr_exp < 63 && z >= (int64_t{1} << io.thr_exp);
+  io.state_out = io.fire ? z - (int64_t{1} << io.thr_exp) : z;
+  return io;
+}
+
+void expect_neuron(NeuronIo io, const char* what) {
+  const NeuronIo want = neuron_ref(io);
+  rtl::eval_neuron(io);
+  EXPECT_EQ(io.state_out, want.state_out) << what;
+  EXPECT_EQ(io.fire, want.fire) << what;
+  EXPECT_EQ(io.sat, want.sat) << what;
+}
+
+TEST(RtlNeuron, PotentialExactlyAtThreshold) {
+  NeuronIo io;
+  io.thr_exp = 10;
+  io.state = 1000;
+  io.bias = 24;  // z = 1024 = 2^10: fires, v = 0
+  rtl::eval_neuron(io);
+  EXPECT_TRUE(io.fire);
+  EXPECT_EQ(io.state_out, 0);
+  EXPECT_FALSE(io.sat);
+  io.bias = 23;  // one LSB below: no spike, v = 1023
+  rtl::eval_neuron(io);
+  EXPECT_FALSE(io.fire);
+  EXPECT_EQ(io.state_out, 1023);
+}
+
+TEST(RtlNeuron, SeveralThresholdWidthsFireOnceAndSubtractOnce) {
+  NeuronIo io;
+  io.thr_exp = 8;
+  io.state = 100;
+  io.psum = 3 * 256 + 50;  // z = 918 = 3.58 V_th: one spike, v = 662
+  rtl::eval_neuron(io);
+  EXPECT_TRUE(io.fire);
+  EXPECT_EQ(io.state_out, 918 - 256);
+}
+
+TEST(RtlNeuron, SaturatesAtBothRailsOncePerStep) {
+  NeuronIo io;
+  io.vmem_bits = 8;
+  io.thr_exp = 7;  // V_th = 128 above vmax = 127: never fires
+  io.state = 100;
+  io.bias = 100;
+  rtl::eval_neuron(io);
+  EXPECT_TRUE(io.sat);
+  EXPECT_FALSE(io.fire);
+  EXPECT_EQ(io.state_out, 127);
+  io.state = -100;
+  io.bias = -100;
+  rtl::eval_neuron(io);
+  EXPECT_TRUE(io.sat);
+  EXPECT_EQ(io.state_out, -128);
+  io.state = -100;
+  io.bias = -28;  // exactly the rail: no saturation
+  rtl::eval_neuron(io);
+  EXPECT_FALSE(io.sat);
+  EXPECT_EQ(io.state_out, -128);
+  // Saturate first, then fire on the clamped value (vmem 8 bit, V_th = 64).
+  io.thr_exp = 6;
+  io.state = 120;
+  io.bias = 50;
+  rtl::eval_neuron(io);
+  EXPECT_TRUE(io.sat);
+  EXPECT_TRUE(io.fire);
+  EXPECT_EQ(io.state_out, 127 - 64);
+  // Acc rails (48 bit) of an OUT layer.
+  NeuronIo a;
+  a.is_out = true;
+  a.state = num::kAccMax;
+  a.bias = 1;
+  rtl::eval_neuron(a);
+  EXPECT_TRUE(a.sat);
+  EXPECT_EQ(a.state_out, num::kAccMax);
+  a.state = num::kAccMin;
+  a.bias = -1;
+  a.psum = -5;
+  rtl::eval_neuron(a);
+  EXPECT_TRUE(a.sat);
+  EXPECT_EQ(a.state_out, num::kAccMin);
+  a.state = num::kAccMax - 10;
+  a.bias = 10;
+  a.psum = 0;
+  rtl::eval_neuron(a);
+  EXPECT_FALSE(a.sat);
+  EXPECT_EQ(a.state_out, num::kAccMax);
+}
+
+TEST(RtlNeuron, RandomAgainstTheContract) {
+  std::mt19937_64 g(7);
+  for (int k = 0; k < 20000; ++k) {
+    NeuronIo io;
+    io.is_out = g() % 4 == 0;
+    io.vmem_bits = 8 + static_cast<int>(g() % 25);
+    io.thr_exp = static_cast<int>(g() % 40);
+    if (io.is_out) {
+      io.state = static_cast<int64_t>(g() % (uint64_t{1} << 48)) + num::kAccMin;
+    } else {
+      const int64_t span = num::vmem_max(io.vmem_bits) - num::vmem_min(io.vmem_bits) + 1;
+      io.state = num::vmem_min(io.vmem_bits) + static_cast<int64_t>(g() % static_cast<uint64_t>(span));
+    }
+    io.bias = static_cast<int32_t>(g());
+    io.psum = static_cast<int32_t>(g()) >> (g() % 32);
+    expect_neuron(io, "random");
+  }
+}
+
+TEST(RtlEncoder, PoissonAndDeterministicMatchNumerics) {
+  std::mt19937_64 g(11);
+  for (int k = 0; k < 5000; ++k) {
+    rtl::EncoderIo io;
+    io.deterministic = g() % 2;
+    io.seed = static_cast<uint32_t>(g());
+    io.sample_id = static_cast<uint32_t>(g());
+    io.t = static_cast<uint32_t>(g() % 8192);
+    io.i0 = static_cast<uint32_t>(g() % 120);
+    for (int e = 0; e < rtl::kEncoderBenchLanes; ++e) {
+      const int mode = static_cast<int>(g() % 4);
+      io.rate[e] = mode == 0 ? num::kRateMax : mode == 1 ? -num::kRateMax : static_cast<int32_t>(g() % 2147483647u) * (g() % 2 ? 1 : -1);
+      io.enc[e] = static_cast<uint32_t>(g() % num::kRateOne);
+    }
+    rtl::EncoderIo want = io;
+    rtl::eval_encoder(io);
+    for (int e = 0; e < rtl::kEncoderBenchLanes; ++e) {
+      int s;
+      uint32_t enc = want.enc[e];
+      if (want.deterministic)
+        s = num::deterministic_spike(enc, want.rate[e]);
+      else
+        s = num::poisson_spike(want.seed, want.sample_id, want.i0 + static_cast<uint32_t>(e), want.t, want.rate[e]);
+      ASSERT_EQ(io.fire[e], s != 0) << "case " << k << " lane " << e;
+      if (s != 0) ASSERT_EQ(io.neg[e], s < 0);
+      if (want.deterministic) ASSERT_EQ(io.enc_out[e], enc);
+    }
+  }
+  // The Poisson compare is strict: (hash >> 1) == |q| does not fire.
+  rtl::EncoderIo io;
+  io.seed = 3;
+  io.sample_id = 4;
+  io.t = 5;
+  const uint32_t h = num::hash(3, 4, 0, 5) >> 1;
+  io.rate[0] = static_cast<int32_t>(h);
+  io.rate[1] = -static_cast<int32_t>(num::hash(3, 4, 1, 5) >> 1) - 1;
+  rtl::eval_encoder(io);
+  EXPECT_FALSE(io.fire[0]);
+  EXPECT_TRUE(io.fire[1]);
+  EXPECT_TRUE(io.neg[1]);
+}
+
+TEST(RtlEts, CutCrossedWithinOneLsb) {
+  rtl::EtsBench e;
+  const uint64_t tau = 1000;
+  // Sample 0: σq = 1, δ = 999 → L = 999 = tau − 1 after it.
+  EXPECT_FALSE(e.step(true, true, 1, 999, tau));
+  EXPECT_EQ(e.logt(), 999u);
+  // Sample 1: L = tau − 1 < tau: continues; σq·δ = 1 → L = tau.
+  EXPECT_FALSE(e.step(false, true, 1, 1, tau));
+  EXPECT_EQ(e.logt(), 1000u);
+  // Sample 2: L = tau: stops (L ≥ tau), L still accumulates.
+  EXPECT_TRUE(e.step(false, true, 5, 2, tau));
+  EXPECT_EQ(e.logt(), 1010u);
+  // An inactive sample leaves L unchanged.
+  e.step(false, false, 1000, 1000, tau);
+  EXPECT_EQ(e.logt(), 1010u);
+  // σq = 0 and negative acc stop; a new ray starts from L = 0.
+  EXPECT_TRUE(e.step(true, true, 0, 7, tau));
+  EXPECT_EQ(e.logt(), 0u);
+  EXPECT_TRUE(e.step(false, true, -5, 7, tau));
+  EXPECT_EQ(e.logt(), 0u);
+  // L saturates at 2^63 − 1.
+  EXPECT_FALSE(e.step(true, true, num::kAccMax, 0xFFFF, ~uint64_t{0}));
+  for (int k = 0; k < 3000; ++k) e.step(false, true, num::kAccMax, 0xFFFF, ~uint64_t{0});
+  EXPECT_EQ(e.logt(), num::kLogTMax);
+}
+
+TEST(RtlEts, RandomRaysMatchNumerics) {
+  std::mt19937_64 g(3);
+  rtl::EtsBench e;
+  for (int ray = 0; ray < 300; ++ray) {
+    const uint64_t tau = g() % 2 ? g() % 100000 : g() >> (g() % 64);
+    uint64_t L = 0;
+    const int S = 1 + static_cast<int>(g() % 16);
+    for (int k = 0; k < S; ++k) {
+      const bool act = g() % 5 != 0;
+      const int64_t acc = static_cast<int64_t>(g() % 20000) - 2000;
+      const uint16_t d = static_cast<uint16_t>(g());
+      const bool stop = e.step(k == 0, act, acc, d, tau);
+      if (!act) continue;
+      const int64_t sq = std::max<int64_t>(acc, 0);
+      ASSERT_EQ(stop, sq == 0 || L >= tau) << "ray " << ray << " sample " << k;
+      L = num::logt_add(L, sq, d);
+      ASSERT_EQ(e.logt(), L);
+    }
+  }
+}
+
+TEST(RtlSpikeFifo, AdmitsIffCountMinusPopPlusSpikesFitsTheDepth) {
+  rtl::FifoBench f;
+  const uint16_t idx[4] = {10, 11, 12, 13};
+  // Depth 5: push 4 (fits, empty), then 4 more: 4 − 1 (pop) + 4 = 7 > 5 → no; then 2: fits.
+  auto c = f.cycle(5, 0xF, idx, true);
+  EXPECT_TRUE(c.fits);
+  EXPECT_FALSE(c.popped);
+  EXPECT_EQ(f.count(), 4);
+  c = f.cycle(5, 0xF, idx, true);
+  EXPECT_FALSE(c.fits);
+  EXPECT_TRUE(c.popped);
+  EXPECT_EQ(c.head, 10);
+  EXPECT_EQ(f.count(), 3);
+  c = f.cycle(5, 0x5, idx, true);  // 3 − 1 + 2 = 4 ≤ 5
+  EXPECT_TRUE(c.fits);
+  EXPECT_EQ(c.head, 11);
+  EXPECT_EQ(f.count(), 4);
+  // Drains in order: 12, 13, then the pushed 10, 12.
+  const uint16_t want[4] = {12, 13, 10, 12};
+  for (uint16_t w : want) {
+    c = f.cycle(5, 0, idx, false);
+    EXPECT_TRUE(c.popped);
+    EXPECT_EQ(c.head, w);
+  }
+  EXPECT_EQ(f.count(), 0);
+  // Exactly full: depth 4, push 4 into an empty FIFO fits; 1 more with a pop: 4 − 1 + 1 = 4.
+  EXPECT_TRUE(f.cycle(4, 0xF, idx, true).fits);
+  EXPECT_TRUE(f.cycle(4, 0x1, idx, true).fits);
+  EXPECT_FALSE(f.cycle(4, 0x3, idx, true).fits);  // 4 − 1 + 2 = 5 > 4
+}
+
+// ---------------------------------------------------------------- whole machine, hard cases
+
+arch::ArchSpec small_arch() { return arch::load_arch_named("small"); }
+
+rtl::RtlOptions no_hash() {
+  rtl::RtlOptions o;
+  o.check_arch_hash = false;
+  return o;
+}
+
+void expect_same_as_golden(const isa::Program& p, const sim::FixedBatch& b, const arch::ArchSpec& a,
+                           rtl::RtlBackend* keep = nullptr) {
+  sim::GoldenBackend g(p);
+  const sim::GoldenCore* core = nullptr;
+  const sim::BackendResult gr = g.run_fixed(b, &core);
+  rtl::RtlBackend own(p, a, no_hash());
+  rtl::RtlBackend& r = keep ? *keep : own;
+  const sim::BackendResult rr = r.run_fixed(b);
+  EXPECT_EQ(gr.raw, rr.raw);
+  EXPECT_EQ(gr.t_actual, rr.t_actual);
+  EXPECT_EQ(diff_functional_counters(gr.counters, rr.counters), "");
+  // Architectural state of every layer, sample by sample.
+  const auto& st = core->state();
+  for (uint32_t l = 0; l < p.nets[0].layers.size(); ++l) {
+    const uint32_t n = p.nets[0].layers[l].n_out;
+    for (uint32_t q = 0; q < static_cast<uint32_t>(b.n_samples()); ++q)
+      for (uint32_t o = 0; o < n; ++o) {
+        const int64_t want = st.v[l].empty() ? st.acc[l][q * n + o] : st.v[l][q * n + o];
+        EXPECT_EQ(r.state(l, o, q), want) << "layer " << l << " neuron " << o << " sample " << q;
+      }
+    for (uint32_t q = 0; q < static_cast<uint32_t>(b.n_samples()); ++q) EXPECT_EQ(r.active(q), st.active[q] != 0);
+  }
+}
+
+TEST(RtlMachine, ThresholdExactlyAndHandCountedCycles) {
+  // IF neuron: one input spike of weight 2^4 = V_th exactly → fires every step, v = 0.
+  TinyLayer h{isa::LayerKind::IF, 1, 4, {inputs(0, 1)}, {16}, {0}};
+  TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 1)}, {1, 2, 3, 4}, {0, 0, 0, 0}};
+  const isa::Program p = tiny_program(1, {h, o}, 1, 1, 1, 1, 1, isa::Coding::POISSON);
+  const sim::FixedBatch b = fixed_batch(1, 1, 1, {num::kRateMax}, {0});
+  sim::GoldenBackend g(p);
+  const sim::BackendResult gr = g.run_fixed(b);
+  ASSERT_EQ(gr.counters.input_spikes, 1u);  // (hash >> 1) < 2^31 − 1 for this sample
+  ASSERT_EQ(gr.counters.spikes, 1u);
+  expect_same_as_golden(p, b, small_arch());
+  // small: N = 8, wf = ceil(8·16/64) = 2, vm = 2 (1 port), D = 8, crossbar H = 1.
+  // CLR 1, SETT 1, ENC 1+1, LAYER 0: 1 + (1 + 1·2 + 2) + drain 1 + H 1, LAYER 1: 1 + 5,
+  // LOOP 1, HALT 1 = 20.
+  rtl::RtlBackend r(p, small_arch(), no_hash());
+  const sim::BackendResult rr = r.run_fixed(b);
+  EXPECT_EQ(rr.counters.cycles, 20u);
+  EXPECT_EQ(rr.counters.stalls.at("weight_fetch"), 2u);  // one fetch per layer, wf − 1 = 1
+  EXPECT_EQ(rr.counters.stalls.at("bank_conflict"), 2u);
+  EXPECT_EQ(rr.counters.stalls.at("spike_drain"), 2u);
+  EXPECT_EQ(rr.counters.stalls.at("fifo_full"), 0u);
+  EXPECT_EQ(rr.raw[0], 1);  // σ = acc of OUT neuron 0 = one spike × weight 1
+}
+
+TEST(RtlMachine, SeveralWidthsSaturationAndEtsCutInOneLsb) {
+  // 8-bit vmem: bias 120 + 3 V_th of input each step saturates; a negative-bias neuron hits
+  // the low rail; σ's acc walks so that L crosses tau within one LSB at the second sample.
+  TinyLayer h{isa::LayerKind::IF, 3, 5, {inputs(0, 2)}, {96, -100, 0, 96, -100, 0}, {120, -120, 40}};
+  TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 3)}, {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0}, {1, 0, 0, 0}};
+  for (uint64_t tau : {uint64_t{0}, uint64_t{1}, uint64_t{5 * 4096 - 1}, uint64_t{5 * 4096}, uint64_t{5 * 4096 + 1}}) {
+    const isa::Program p = tiny_program(2, {h, o}, 6, 3, 1, 1, 1, isa::Coding::DETERMINISTIC, tau, 8, 16);
+    const sim::FixedBatch b = fixed_batch(2, 3, 2, {num::kRateMax, num::kRateMax, 1 << 30, -(1 << 30),
+                                                    num::kRateMax, 0, 0, num::kRateMax, 1 << 29, 1 << 29, 0, 0},
+                                          {4096, 4096, 4096, 1, 2, 3});
+    SCOPED_TRACE(testing::Message() << "tau " << tau);
+    sim::GoldenBackend g(p);
+    const sim::BackendResult gr = g.run_fixed(b);
+    EXPECT_GT(gr.counters.saturations, 0u);
+    expect_same_as_golden(p, b, small_arch());
+    expect_same_as_golden(p, b, arch::load_arch_named("default"));
+  }
+}
+
+TEST(RtlMachine, FifoBackPressureAndManyCores) {
+  // 40 IF neurons that all fire every step on 1 lane-wide FIFO pressure: fifo_full stalls.
+  std::vector<int16_t> w(2 * 40, 64);
+  std::vector<int32_t> bias(40, 64);
+  TinyLayer h{isa::LayerKind::IF, 40, 6, {inputs(0, 2)}, w, bias};
+  std::vector<int16_t> wo(40 * 4, 1);
+  TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 40)}, wo, {0, 0, 0, 0}};
+  const isa::Program p = tiny_program(2, {h, o}, 4, 4, 1, 1, 0, isa::Coding::DETERMINISTIC);
+  const sim::FixedBatch b = fixed_batch(1, 2, 2, {num::kRateMax, num::kRateMax, 0, 0}, {1, 1});
+  arch::ArchSpec a = arch::load_arch_named("default");
+  a.spike_fifo.depth = a.lanes_per_core;  // D = N: full after one chunk
+  a.cores = 2;
+  expect_same_as_golden(p, b, a);
+  rtl::RtlBackend r(p, a, no_hash());
+  EXPECT_GT(r.run_fixed(b).counters.stalls.at("fifo_full"), 0u);
+}
+
+}  // namespace
+}  // namespace spikenerf::test
