@@ -1,0 +1,87 @@
+// Acceptance 2: `tiny` trained on `spheres` at 32×32 for a few hundred iterations learns the
+// scene: the loss falls by at least 5× and val PSNR rises above 20 dB. Also checks that the
+// metadata PSNR is reproducible from the saved file and that checkpoints resume.
+#include "workloads/dataset/dataset.hpp"
+#include "workloads/nerf/model.hpp"
+#include "workloads/scenes/scene.hpp"
+#include "workloads/train/trainer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+using namespace spikenerf;
+
+namespace {
+std::string tmpdir() {
+  const auto d = std::filesystem::temp_directory_path() / ("spikenerf_test_train_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(d);
+  return d.string();
+}
+
+train::TrainSpec tiny_spec() {
+  train::TrainSpec s;
+  s.preset = "tiny";
+  s.iters = 300;
+  s.batch_rays = 1024;
+  s.n_coarse = 32;
+  s.lr = 5e-3f;
+  s.lr_final = 1e-3f;
+  s.threads = 2;
+  s.eval_views = 8;
+  s.progress = false;
+  return s;
+}
+}  // namespace
+
+TEST(TrainTiny, SpheresLossFallsFiveTimesAndValPsnrAbove20dB) {
+  const std::string dir = tmpdir() + "/spheres32";
+  dataset::DatasetSpec ds;
+  ds.res = 32;
+  ds.n_train = 100;
+  ds.n_val = 8;
+  ds.n_test = 0;
+  dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
+  const auto data = train::load_train_data(dir, 1, false);
+  const auto r = train::train(data, tiny_spec());
+  EXPECT_GE(r.first_loss / r.last_loss, 5.0) << "loss " << r.first_loss << " -> " << r.last_loss;
+  EXPECT_GT(r.val.mean_psnr, 20.0);
+  ASSERT_EQ(r.val.psnr.size(), 8u);
+  ASSERT_TRUE(r.model.grid.has_value());
+  EXPECT_LT(r.model.grid->fraction_occupied(), 0.5) << "the occupancy grid never learned empty space";
+  // The stored PSNR is what a fresh evaluation of the saved file gives.
+  const std::string p = tmpdir() + "/tiny.safetensors";
+  nerf::save_model(p, r.model);
+  const auto m = nerf::load_model(p);
+  const auto again = train::evaluate(m, data.val, 8, 1);
+  EXPECT_NEAR(again.mean_psnr, m.provenance.at("psnr_val").get<double>(), 1e-9);
+}
+
+TEST(TrainTiny, ResumeContinuesFromCheckpoint) {
+  const std::string dir = tmpdir() + "/spheres16";
+  dataset::DatasetSpec ds;
+  ds.res = 16;
+  ds.n_train = 10;
+  ds.n_val = 0;
+  ds.n_test = 0;
+  dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
+  const auto data = train::load_train_data(dir, 1, false);
+  auto s = tiny_spec();
+  s.iters = 40;
+  s.batch_rays = 128;
+  s.grid_warmup = 10;
+  s.threads = 1;
+  const auto full = train::train(data, s);
+  s.checkpoint = tmpdir() + "/ck.safetensors";
+  s.checkpoint_every = 20;
+  train::train(data, s);  // writes the checkpoint at iteration 20
+  auto s2 = s;
+  s2.checkpoint.clear();
+  s2.resume = s.checkpoint;
+  const auto resumed = train::train(data, s2);
+  ASSERT_EQ(resumed.history.size(), 20u);
+  EXPECT_EQ(resumed.history.front().iter, 21);
+  // Same batches, same moments, same grid: the resumed run ends where the full run ended.
+  EXPECT_EQ(resumed.model.coarse.rgb.W, full.model.coarse.rgb.W);
+  EXPECT_EQ(resumed.model.coarse.alpha, full.model.coarse.alpha);
+}
