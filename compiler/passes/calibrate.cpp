@@ -2,11 +2,15 @@
 // Eigen's AVX-512 GEMM kernels trip GCC 12's -Wmaybe-uninitialized (a known false positive).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 
+#include "compiler/isa/numerics.hpp"
+#include "workloads/dataset/dataset.hpp"
 #include "workloads/io/error.hpp"
+#include "workloads/nerf/render.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 
 namespace spikenerf::passes {
 
@@ -294,6 +298,61 @@ nlohmann::json to_json(const Calibration& c) {
   }
   for (const auto& g : c.groups) j["groups"].push_back({{"name", g.name}, {"max_abs", g.max_abs}, {"lambda", g.lambda}});
   return j;
+}
+
+std::vector<Eigen::MatrixXd> calibration_inputs(const nerf::Model& m, const std::string& data_dir, int downscale,
+                                                int n_rays, int max_samples, uint32_t seed) {
+  if (n_rays < 1 || max_samples < 1) fail("calibration: {} rays, {} samples (expected >= 1)", n_rays, max_samples);
+  const auto ds = dataset::load_dataset(data_dir, "train", downscale);
+  if (ds.size() == 0) fail("{}: the train split has no views", data_dir);
+  std::vector<float> o, d;
+  for (int r = 0; r < n_rays; ++r) {
+    const uint32_t h = num::hash(seed, 0xca11u, static_cast<uint32_t>(r), 0);
+    const auto& cam = ds.cams[h % ds.size()];
+    const uint32_t px = num::hash(seed, 0xca11u, static_cast<uint32_t>(r), 1) %
+                        static_cast<uint32_t>(cam.width * cam.height);
+    float ro[3], rd[3];
+    dataset::get_ray(cam, static_cast<double>(px % static_cast<uint32_t>(cam.width)),
+                     static_cast<double>(px / static_cast<uint32_t>(cam.width)), ro, rd);
+    o.insert(o.end(), ro, ro + 3);
+    d.insert(d.end(), rd, rd + 3);
+  }
+  const int nets = m.fine ? 2 : 1;
+  std::vector<std::vector<nerf::MatrixXf>> seen(static_cast<size_t>(nets));
+  std::mutex mu;
+  const auto ann = nerf::ann_eval(m);
+  const nerf::NetEval capture = [&](int net, const nerf::MatrixXf& gx, const nerf::MatrixXf& gd) {
+    nerf::MatrixXf x(gx.rows(), gx.cols() + gd.cols());
+    x << gx, gd;
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      seen.at(static_cast<size_t>(net)).push_back(std::move(x));
+    }
+    return ann(net, gx, gd);
+  };
+  std::vector<float> rgb(3 * static_cast<size_t>(n_rays));
+  nerf::render_rays(m, o.data(), d.data(), n_rays, rgb.data(), capture);
+  std::vector<Eigen::MatrixXd> out;
+  const int ni = m.pe.n_x() + m.pe.n_d();
+  for (int k = 0; k < nets; ++k) {
+    Eigen::Index total = 0;
+    for (const auto& b : seen[static_cast<size_t>(k)]) total += b.rows();
+    if (total == 0) fail("{}: no calibration sample reached network {} (all rays in empty space?)", data_dir, k);
+    const Eigen::Index keep = std::min<Eigen::Index>(total, max_samples);
+    Eigen::MatrixXd x(keep, ni);
+    // Evenly thinned: row i of the kept set is sample floor(i·total/keep) of all samples.
+    Eigen::Index next = 0, base = 0;
+    for (const auto& b : seen[static_cast<size_t>(k)]) {
+      for (; next < keep; ++next) {
+        const Eigen::Index src = next * total / keep;
+        if (src >= base + b.rows()) break;
+        x.row(next) = b.row(src - base).cast<double>();
+      }
+      base += b.rows();
+    }
+    out.push_back(std::move(x));
+  }
+  return out;
 }
 
 }  // namespace spikenerf::passes

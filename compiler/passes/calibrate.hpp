@@ -77,4 +77,12 @@ struct Calibration {
 Calibration calibrate(const AnnGraph& g, const Eigen::MatrixXd& inputs, LambdaMethod method, int T);
 nlohmann::json to_json(const Calibration& c);
 
+// Calibration samples from a dataset: `n_rays` random pixels (counter-based, `seed`) of the
+// train split, rendered with the model's own evaluation procedure (workloads/nerf/render.hpp:
+// midpoint coarse samples, the occupancy grid, hierarchical fine samples). Returns, per
+// network (coarse, fine), the encoded inputs [γ(x), γ(d)] that reached it, thinned evenly
+// to at most `max_samples` rows.
+std::vector<Eigen::MatrixXd> calibration_inputs(const nerf::Model& m, const std::string& data_dir, int downscale,
+                                                int n_rays, int max_samples, uint32_t seed);
+
 }  // namespace spikenerf::passes
