@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include <mutex>
+
 // libsystemc's own main() calls sc_main; this process has its own main and never calls it,
 // but the shared library needs the symbol to link.
 int sc_main(int, char*[]) { return 0; }
@@ -47,6 +49,9 @@ BackendResult SystemcBackend::run_fixed(const FixedBatch& b) {
   r.n_outputs = 4;
   if (P == 0) return r;
 
+  // One elaborated SNPU per process: runs from several threads (the renderer's) take turns.
+  static std::mutex mu;
+  std::lock_guard<std::mutex> lock(mu);
   sc::SnpuTop& top = sc::snpu_top();
   sc::Snpu& m = top.m;
   m.cfg.net = &net;

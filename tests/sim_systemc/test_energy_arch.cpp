@@ -1,0 +1,98 @@
+#include "arch/src/energy.hpp"
+#include "arch/src/spec.hpp"
+#include "sim/common/energy_arch.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace spikenerf;
+using namespace spikenerf::sim;
+
+namespace {
+// One net: IF layer 0 (2 inputs → 3), OUT layer 1 (3 → 4).
+isa::Program two_layer() {
+  isa::Program p;
+  isa::Network n;
+  n.consts.n_inputs = 2;
+  isa::LayerDesc a;
+  a.kind = isa::LayerKind::IF;
+  a.n_out = 3;
+  a.src = {{isa::SrcKind::INPUT, 0, 0, 2, 0}};
+  isa::LayerDesc b;
+  b.kind = isa::LayerKind::OUT;
+  b.n_out = 4;
+  b.src = {{isa::SrcKind::LAYER, 0, 0, 3, 0}};
+  n.layers = {a, b};
+  p.nets = {n};
+  return p;
+}
+}  // namespace
+
+TEST(EnergyArch, SnnHandNumbers) {
+  const arch::ArchSpec a = arch::load_arch_named("default");  // weight bank 32 KiB × 128 b
+  const arch::EnergyTable t = arch::load_energy_named("45nm");
+  Counters c;
+  c.ac = 1000;
+  c.weight_reads = 1000;
+  c.ac_per_layer = {1000, 0};
+  const ArchEnergy e = snn_arch_energy(c, two_layer(), a, t);
+  // 32 KiB, 128 b: 2 × 20 pJ per access, a 16-bit weight is 1/8 of it: 5 pJ.
+  EXPECT_NEAR(e.per_component.at("weight_sram"), 1000 * 5e-12, 1e-15);
+  // Per AC: int32 add 0.1 pJ + psum register write 0.15 pJ.
+  EXPECT_NEAR(e.per_component.at("ac_lanes"), 1000 * 0.25e-12, 1e-16);
+  EXPECT_NEAR(e.per_layer[0], 1000 * 5.25e-12, 1e-15);
+  EXPECT_EQ(e.per_component.at("router"), 0.0);
+  EXPECT_EQ(e.leakage_j, 0.0);  // no cycles
+  EXPECT_NEAR(e.total_j, 1000 * 5.25e-12, 1e-15);
+  // Leakage: area × 20 mW/mm² × cycles / clock.
+  c.cycles = 500000;  // 1 ms at 500 MHz
+  const ArchEnergy f = snn_arch_energy(c, two_layer(), a, t);
+  const double area = snn_arch_area(a, t).total_mm2;
+  EXPECT_NEAR(f.leakage_j, area * 20e-3 * 1e-3, 1e-12);
+  EXPECT_GT(area, 4 * 0.36);  // four 64 KiB weight SRAMs alone are ≈ 0.37 mm² each
+  // Spikes cost FIFO + ring hops (C − 1 = 3 links).
+  c = Counters{};
+  c.spikes = 10;
+  const ArchEnergy g = snn_arch_energy(c, two_layer(), a, t);
+  EXPECT_NEAR(g.per_component.at("router"), 10 * 3 * 3.5e-12, 1e-16);
+}
+
+TEST(EnergyArch, AnnHandNumbers) {
+  const arch::ArchSpec a = arch::load_arch_named("ann_baseline");  // 16 × 16, 16-bit
+  const arch::EnergyTable t = arch::load_energy_named("45nm");
+  const isa::Program p = two_layer();
+  const ArchEnergy e = ann_arch_energy(p, {32}, a, t);
+  // MACs = 32 × (2·3 + 3·4) = 576 at (16b mult + 32b add).
+  EXPECT_NEAR(e.per_component.at("mac_array"), 576 * (t.mult_j(16) + t.add_j(32)), 1e-18);
+  // Weights fetched once per batch of 16 samples: 2 batches × 18 words × 16 bits.
+  const double wbit = t.sram_read_j(128 * 1024, 128) / 128;
+  EXPECT_NEAR(e.per_component.at("weight_sram"), 2 * 18 * 16 * wbit, 1e-18);
+  // Cycles: per layer ceil(32/16) · ceil(n_out/16) · fan_in = 2·1·2 + 2·1·3.
+  EXPECT_EQ(ann_arch_cycles(p, {32}, a), 10u);
+  EXPECT_GT(e.total_j, e.per_component.at("mac_array"));
+}
+
+TEST(EnergyArch, ReportHasEveryKey) {
+  const arch::ArchSpec s = arch::load_arch_named("default"), a = arch::load_arch_named("ann_baseline");
+  Counters c;
+  c.samples = 64;
+  c.cycles = 10000;
+  c.ac = 5000;
+  c.weight_reads = 5000;
+  c.busy = {{"controller", 100}, {"core0", 9000}, {"core1", 8000}, {"core2", 7000}, {"core3", 0}};
+  c.stalls = {{"ets_wait", 64}};
+  ArchRunShape sh;
+  sh.rays = 8;
+  sh.frame_rays = 100;
+  sh.samples_per_net = {64};
+  const auto j = arch_report(c, two_layer(), s, a, sh);
+  for (const char* k : {"cycles", "latency_s", "fps", "utilization", "stalls", "energy_j", "area_mm2"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_DOUBLE_EQ(j["latency_s"]["per_ray"].get<double>(), 10000.0 / 500e6 / 8);
+  EXPECT_DOUBLE_EQ(j["fps"].get<double>(), 1.0 / (10000.0 / 500e6 / 8 * 100));
+  EXPECT_DOUBLE_EQ(j["utilization"]["core0"].get<double>(), 0.9);
+  EXPECT_DOUBLE_EQ(j["utilization"]["cores_mean"].get<double>(), 24000.0 / 40000.0);
+  EXPECT_TRUE(j["energy_j"]["snn_arch"].contains("per_component"));
+  EXPECT_TRUE(j["energy_j"]["snn_arch"].contains("per_layer"));
+  EXPECT_GT(j["energy_j"]["ann_arch"]["total"].get<double>(), 0.0);
+  EXPECT_GT(j["area_mm2"]["snn"]["total"].get<double>(), 0.0);
+}
