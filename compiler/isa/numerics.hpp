@@ -36,7 +36,9 @@ inline int64_t sat(int64_t x, int64_t lo, int64_t hi, bool& saturated) {
 
 // Round half away from zero, then clamp to [lo, hi]. NaN is the caller's error to reject.
 inline int64_t round_clamp(double x, int64_t lo, int64_t hi) {
-  const double r = std::copysign(std::floor(std::fabs(x) + 0.5), x);
+  // std::round is exactly half-away-from-zero for every double; floor(|x| + 0.5) is not
+  // (0.49999999999999994 + 0.5 rounds to 1.0, and odd integers above 2^52 move).
+  const double r = std::round(x);
   if (!(r > static_cast<double>(lo))) return lo;
   if (!(r < static_cast<double>(hi))) return hi;
   return static_cast<int64_t>(r);
