@@ -59,3 +59,6 @@ function(spikenerf_fuzz name)
 endfunction()
 
 spikenerf_fuzz(safetensors LINKS spikenerf::workloads_io)
+spikenerf_fuzz(program LINKS spikenerf::compiler_isa spikenerf::sim_golden)
+spikenerf_fuzz(arch LINKS spikenerf::arch_src)
+spikenerf_fuzz(dataset LINKS spikenerf::workloads_dataset)

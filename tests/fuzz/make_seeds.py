@@ -46,5 +46,31 @@ def safetensors():
                                               "data_offsets": [0, 4]}}, b"\0\0\0\0"))
 
 
+def copy_arch_configs():
+    src = os.path.join(HERE, "..", "..", "arch", "configs")
+    for f in sorted(os.listdir(src)):
+        if f.endswith(".yaml"):
+            out("arch", f, open(os.path.join(src, f), "rb").read())
+    out("arch", "flow_style", "{name: x, kind: ann, tech_node: 45nm, clock: 1 GHz}")
+
+
+def dataset():
+    eye = [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 4], [0, 0, 0, 1]]
+    out("dataset", "valid", json.dumps({"camera_angle_x": 0.6911112070083618,
+                                        "frames": [{"file_path": "./train/r_0", "rotation": 0.0,
+                                                    "transform_matrix": eye}]}))
+    out("dataset", "two_frames", json.dumps({"camera_angle_x": 0.5, "frames": [
+        {"file_path": "./train/r_0", "transform_matrix": eye},
+        {"file_path": "train/r_0.png", "transform_matrix": eye}]}))
+    out("dataset", "python_nan", '{"camera_angle_x": NaN, "frames": [{"file_path": "./train/r_0", '
+                                 '"transform_matrix": [[1,0,0,0],[0,1,0,Infinity],[0,0,1,-Infinity],[0,0,0,1]]}]}')
+    out("dataset", "bad_rotation", json.dumps({"camera_angle_x": 0.5, "frames": [
+        {"file_path": "./train/r_0", "transform_matrix": [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 4], [0, 0, 0, 1]]}]}))
+
+
+# The program seeds are serialized isa::random_program()s; the fuzz target writes them:
+#   SPIKENERF_WRITE_SEEDS=tests/fuzz/corpus/program build-fuzz/tests/fuzz/fuzz_program
 if __name__ == "__main__":
     safetensors()
+    copy_arch_configs()
+    dataset()
