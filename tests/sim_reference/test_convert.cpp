@@ -405,3 +405,43 @@ TEST(SnnFile, RejectsNanAndBadShapes) {
   seg.nets[0].layers[1].src[0].layer = 3;  // a later layer
   expect_throws_with([&] { ir::verify(seg.nets[0], "t"); }, "expected an earlier layer");
 }
+
+TEST(AnnGraph, MatchesNerfForwardOfTheTrainer) {
+  // The IR layout (segment order, fold, TCL clip) must compute exactly what nerf::forward does.
+  for (const bool relu_feature : {false, true}) {
+    auto cfg = nerf::preset("tiny");
+    cfg.relu_feature = relu_feature;
+    const nerf::PEConfig pe;
+    const auto net = nerf::make_network(cfg, pe, 0.8f, 11);  // α = 0.8: the clip is active
+    const int n = 40;
+    nerf::MatrixXf gx(n, pe.n_x()), gd(n, pe.n_d());
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> U(-1.5f, 1.5f);
+    for (int s = 0; s < n; ++s) {
+      float x[3] = {U(rng), U(rng), U(rng)}, d[3] = {U(rng), U(rng), U(rng)};
+      const float dn = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      for (float& v : d) v /= dn;
+      nerf::encode(x, pe.lx, pe.identity, gx.row(s).data());
+      nerf::encode(d, pe.ld, pe.identity, gd.row(s).data());
+    }
+    std::vector<nerf::MatrixXf> hidden;
+    const nerf::MatrixXf want = nerf::forward(net, gx, gd, &hidden);
+    Eigen::MatrixXd in(n, pe.n_x() + pe.n_d());
+    in << gx.cast<double>(), gd.cast<double>();
+    const auto g = passes::ann_graph(net, pe, "coarse");
+    const auto act = passes::ann_forward(g, in);
+    const Eigen::MatrixXd got = graph_out(g, in);
+    EXPECT_LT((got - want.cast<double>()).cwiseAbs().maxCoeff(), 1e-4) << "relu_feature " << relu_feature;
+    // The clipped activations the calibration sees are the trainer's `hidden`, in α order.
+    size_t h = 0;
+    for (size_t l = 0; l < g.net.layers.size(); ++l) {
+      if (g.net.layers[l].kind != ir::SnnLayerKind::IF) continue;
+      ASSERT_LT(h, hidden.size());
+      EXPECT_LT((act[l] - hidden[h].cast<double>()).cwiseAbs().maxCoeff(), 1e-4) << g.net.layers[l].name;
+      EXPECT_DOUBLE_EQ(g.alpha[l], static_cast<double>(net.alpha[h]));
+      ++h;
+    }
+    EXPECT_EQ(h, hidden.size());
+    EXPECT_EQ(passes::ann_macs_per_sample(net), nerf::macs_per_sample(net));
+  }
+}
