@@ -139,6 +139,8 @@ void RenderStats::add(const RenderStats& o) {
   rays += o.rays;
   samples_total += o.samples_total;
   samples_evaluated += o.samples_evaluated;
+  evaluated_net[0] += o.evaluated_net[0];
+  evaluated_net[1] += o.evaluated_net[1];
   skipped_occupancy += o.skipped_occupancy;
   skipped_early += o.skipped_early;
   t_actual_sum += o.t_actual_sum;
@@ -289,6 +291,7 @@ void PacketWorker::pass(int net, const RayIn* rays, int nr, const PassIn& in, Pa
       check_result(res, *primary_, static_cast<int>(bn));
       ++stats.batches;
       stats.samples_evaluated += bn;
+      stats.evaluated_net[net] += bn;
       for (size_t i = 0; i < bn; ++i) {
         const double* v = res.values.data() + i * res.n_outputs;
         activate(v, &out.sigma[where[i]], &out.rgb[3 * where[i]]);

@@ -81,6 +81,7 @@ struct RenderStats {
   uint64_t rays = 0;
   uint64_t samples_total = 0;      // samples the sampler generated (Nc + (Nc+Nf) per ray)
   uint64_t samples_evaluated = 0;  // samples that reached the backend
+  uint64_t evaluated_net[2] = {0, 0};  // the same per net (coarse, fine)
   uint64_t skipped_occupancy = 0;  // dropped because their cell is empty
   uint64_t skipped_early = 0;      // dropped because their ray had terminated
   uint64_t t_actual_sum = 0;       // Σ actual T over evaluated samples (SNN backends)

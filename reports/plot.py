@@ -1,0 +1,282 @@
+#!/usr/bin/env python3
+"""Plots of a spikenerf report (called by `spikenerf report`, reports/src/report.cpp).
+
+Input: a JSON array of records, each a render report (docs/reports.md) with an optional
+"point" object (the sweep point). Output: PNG files in --out; a plot whose data is absent is
+skipped. Prints one line per file written.
+"""
+import argparse
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+SNN = ("reference", "golden", "systemc", "rtl")
+PAPER_BEST = 2.27
+
+
+def get(r, path, default=None):
+    cur = r
+    for k in path.split("."):
+        if not isinstance(cur, dict) or k not in cur or cur[k] is None:
+            return default
+        cur = cur[k]
+    return cur
+
+
+def label(r):
+    p = r.get("point") or {}
+    parts = [r.get("scene", "?"), r.get("backend", "?")]
+    if p.get("weight_bits"):
+        parts.append("w%d" % p["weight_bits"])
+    if p.get("arch"):
+        parts.append(os.path.basename(str(p["arch"])))
+    return " ".join(parts)
+
+
+def save(fig, out, name, written):
+    path = os.path.join(out, name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    written.append(path)
+
+
+def series(records, key_fn, x_fn, y_fn, filt=lambda r: True):
+    groups = {}
+    for r in records:
+        if not filt(r):
+            continue
+        x, y = x_fn(r), y_fn(r)
+        if x is None or y is None or (isinstance(y, float) and not math.isfinite(y)):
+            continue
+        groups.setdefault(key_fn(r), []).append((x, y))
+    return {k: sorted(v) for k, v in groups.items()}
+
+
+def ann_psnr(records):
+    """ANN PSNR per scene: from ann records, else from the SNN records' baseline."""
+    out = {}
+    for r in records:
+        if r.get("backend") == "ann":
+            out[r.get("scene")] = r.get("psnr_db")
+    for r in records:
+        v = get(r, "ann.psnr_db")
+        if v is not None:
+            out.setdefault(r.get("scene"), v)
+    return out
+
+
+def is_t_sweep(r):
+    return r.get("backend") in SNN and r.get("T") is not None and r.get("t_temp") == r.get("T")
+
+
+def plot_psnr_vs_t(records, out, written):
+    s = series(records, label, lambda r: r.get("T"), lambda r: r.get("psnr_db"), is_t_sweep)
+    if not s:
+        return
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k, v in sorted(s.items()):
+        ax.plot([a for a, _ in v], [b for _, b in v], marker="o", label=k)
+    for scene, p in ann_psnr(records).items():
+        if p is not None:
+            ax.axhline(p, linestyle="--", color="grey", linewidth=1)
+            ax.annotate("ANN %s %.2f dB" % (scene, p), (ax.get_xlim()[0], p), fontsize=7, va="bottom")
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("T (time steps, no ETS)")
+    ax.set_ylabel("PSNR vs ground truth [dB]")
+    ax.set_title("PSNR against T")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    save(fig, out, "psnr_vs_T.png", written)
+
+
+def pareto(pts):
+    """Points (energy, psnr, label): the frontier of minimum energy for maximum PSNR."""
+    front, best = [], -1e9
+    for e, p, l in sorted(pts, key=lambda t: (t[0], -t[1])):
+        if p > best:
+            front.append((e, p, l))
+            best = p
+    return front
+
+
+def plot_pareto(records, out, written, key, name, title):
+    pts = []
+    for r in records:
+        if r.get("backend") not in SNN:
+            continue
+        e, p = get(r, key), r.get("psnr_db")
+        if e is None or p is None or e <= 0:
+            continue
+        p2 = r.get("point") or {}
+        l = "%s T%s tt%s %s" % (r.get("backend"), r.get("T"), r.get("t_temp"), ("w%s" % p2.get("weight_bits")) if p2.get("weight_bits") else "")
+        pts.append((e, p, l))
+    if not pts:
+        return
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    ax.scatter([e for e, _, _ in pts], [p for _, p, _ in pts], s=14, alpha=0.6, label="design points")
+    f = pareto(pts)
+    ax.plot([e for e, _, _ in f], [p for _, p, _ in f], color="C3", marker="o", label="Pareto frontier")
+    for e, p, l in f:
+        ax.annotate(l, (e, p), fontsize=6, xytext=(3, -8), textcoords="offset points")
+    ann_key = key.replace("snn_", "ann_")
+    for r in records:
+        if r.get("backend") == "ann" and get(r, ann_key) is not None:
+            ax.scatter([get(r, ann_key)], [r.get("psnr_db")], marker="*", s=120, color="k", label="ANN (%s)" % r.get("scene"))
+    ax.set_xscale("log")
+    ax.set_xlabel("energy per render [J] (%s)" % key)
+    ax.set_ylabel("PSNR vs ground truth [dB]")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    save(fig, out, name, written)
+
+
+def plot_latency(records, out, written):
+    s = series(records, label, lambda r: r.get("fps"), lambda r: r.get("psnr_db"),
+               lambda r: r.get("backend") in ("systemc", "rtl") and r.get("fps"))
+    if not s:
+        return
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for k, v in sorted(s.items()):
+        ax.scatter([a for a, _ in v], [b for _, b in v], label=k)
+    ax.set_xscale("log")
+    ax.set_xlabel("frames per second at the spec's clock (modelled)")
+    ax.set_ylabel("PSNR [dB]")
+    ax.set_title("PSNR against throughput")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    save(fig, out, "psnr_vs_fps.png", written)
+
+
+def plot_t_temp(records, out, written):
+    recs = [r for r in records if r.get("backend") in SNN and r.get("t_temp") is not None and r.get("T")
+            and r.get("t_temp") < r.get("T")]
+    if not recs:
+        return
+    groups = {}
+    for r in records:
+        if r.get("backend") in SNN and r.get("t_temp") is not None and r.get("T"):
+            groups.setdefault((label(r), r.get("T")), []).append(r)
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    ax2 = ax.twinx()
+    for i, ((lab, T), rs) in enumerate(sorted(groups.items())):
+        if not any(r["t_temp"] < T for r in rs):
+            continue
+        rs = sorted(rs, key=lambda r: r["t_temp"])
+        ax.plot([r["t_temp"] for r in rs], [r.get("psnr_db") for r in rs], marker="o", color="C%d" % i, label="%s T=%d PSNR" % (lab, T))
+        ax2.plot([r["t_temp"] for r in rs], [r.get("energy_ratio_paper") for r in rs], marker="s", linestyle="--",
+                 color="C%d" % i, label="%s T=%d ratio" % (lab, T))
+    ax2.axhline(PAPER_BEST, color="grey", linewidth=1, linestyle=":")
+    ax.set_xlabel("T_temp (ETS phase-1 steps)")
+    ax.set_ylabel("PSNR [dB] (solid)")
+    ax2.set_ylabel("paper energy ratio ANN/SNN (dashed)")
+    ax.set_title("T_temp sweep (Fig. 9)")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = ax2.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, fontsize=6)
+    ax.grid(alpha=0.3)
+    save(fig, out, "t_temp_sweep.png", written)
+
+
+def stacked(records, out, written, field, name, title):
+    recs = [r for r in records if isinstance(get(r, field), dict) and get(r, field)]
+    if not recs:
+        return
+    recs = recs[:24]
+    comps = sorted({k for r in recs for k, v in get(r, field).items() if isinstance(v, (int, float))})
+    fig, ax = plt.subplots(figsize=(max(6, 0.45 * len(recs) + 2), 4.5))
+    bottom = [0.0] * len(recs)
+    for i, c in enumerate(comps):
+        vals = [float(get(r, field).get(c, 0) or 0) for r in recs]
+        ax.bar(range(len(recs)), vals, bottom=bottom, label=c, color="C%d" % (i % 10))
+        bottom = [b + v for b, v in zip(bottom, vals)]
+    ax.set_xticks(range(len(recs)))
+    ax.set_xticklabels(["%s\nT%s tt%s" % (label(r), r.get("T"), r.get("t_temp")) for r in recs], rotation=60, fontsize=6, ha="right")
+    ax.set_ylabel("energy [J]")
+    ax.set_title(title)
+    ax.legend(fontsize=6, ncol=2)
+    save(fig, out, name, written)
+
+
+def plot_snn_vs_ann(records, out, written):
+    recs = [r for r in records if r.get("backend") in SNN and get(r, "energy_j.snn_paper") and get(r, "energy_j.ann_paper")]
+    if not recs:
+        return
+    recs = recs[:24]
+    fig, ax = plt.subplots(figsize=(max(6, 0.5 * len(recs) + 2), 4.5))
+    x = range(len(recs))
+    w = 0.2
+    cols = [("energy_j.ann_paper", "ANN paper"), ("energy_j.snn_paper", "SNN paper"),
+            ("energy_j.ann_arch", "ANN accelerator (arch)"), ("energy_j.snn_arch", "SNN accelerator (arch)")]
+    for i, (k, l) in enumerate(cols):
+        vals = [get(r, k) for r in recs]
+        vals = [v.get("total") if isinstance(v, dict) else v for v in vals]
+        if not any(vals):
+            continue
+        ax.bar([xi + (i - 1.5) * w for xi in x], [v or 0 for v in vals], width=w, label=l)
+    ax.set_yscale("log")
+    ax.set_xticks(list(x))
+    ax.set_xticklabels(["%s\nT%s tt%s" % (label(r), r.get("T"), r.get("t_temp")) for r in recs], rotation=60, fontsize=6, ha="right")
+    ax.set_ylabel("energy per render [J]")
+    ax.set_title("SNN against ANN (paper op-count model and arch model)")
+    ax.legend(fontsize=7)
+    save(fig, out, "snn_vs_ann.png", written)
+
+
+def plot_fidelity(ladder, out, written):
+    if not ladder:
+        return
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, key, title in ((axes[0], "cycle_err", "cycle error vs rtl"), (axes[1], "energy_err", "energy error vs rtl")):
+        for i, lvl in enumerate(("analytic", "golden", "systemc", "rtl")):
+            pts = [(row["speed"], row[key]) for row in ladder if row["level"] == lvl and row.get(key) is not None and row.get("speed")]
+            if pts:
+                ax.scatter([p[0] for p in pts], [max(p[1], 1e-6) for p in pts], label=lvl, s=40, color="C%d" % i)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("simulator speed [samples/s]")
+        ax.set_ylabel("|relative error| (1e-6 = exact)")
+        ax.set_title(title)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.suptitle("Fidelity ladder: speed against error")
+    save(fig, out, "fidelity_ladder.png", written)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--in", dest="inp", required=True, help="records JSON (array)")
+    ap.add_argument("--ladder", help="fidelity ladder rows JSON (array)")
+    ap.add_argument("--out", required=True, help="folder for the PNGs")
+    a = ap.parse_args()
+    with open(a.inp) as f:
+        records = json.load(f)
+    ladder = []
+    if a.ladder:
+        with open(a.ladder) as f:
+            ladder = json.load(f)
+    os.makedirs(a.out, exist_ok=True)
+    written = []
+    plot_psnr_vs_t(records, a.out, written)
+    plot_pareto(records, a.out, written, "energy_j.snn_paper", "pareto_energy_paper.png", "PSNR against energy (paper model)")
+    plot_pareto(records, a.out, written, "energy_j.snn_arch", "pareto_energy_arch.png", "PSNR against energy (arch model)")
+    plot_latency(records, a.out, written)
+    plot_t_temp(records, a.out, written)
+    stacked(records, a.out, written, "energy_breakdown.per_component", "energy_per_component.png", "SNN energy per component (arch model)")
+    stacked(records, a.out, written, "energy_breakdown.per_layer", "energy_per_layer.png", "SNN energy per layer (arch model)")
+    plot_snn_vs_ann(records, a.out, written)
+    plot_fidelity(ladder, a.out, written)
+    for w in written:
+        print(w)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

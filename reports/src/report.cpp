@@ -1,0 +1,419 @@
+#include "reports/src/report.hpp"
+
+#include "reports/src/sweep.hpp"
+#include "workloads/io/atomic_file.hpp"
+#include "workloads/io/error.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+namespace spikenerf::reports {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPaperBestRatio = 2.27;  // the paper's best energy ratio (abstract, Table 3)
+constexpr double kLossBudgetDb = 0.3;
+const std::set<std::string> kSnn = {"reference", "golden", "systemc", "rtl"};
+
+const json* at_path(const json& j, const std::string& path) {
+  const json* cur = &j;
+  size_t b = 0;
+  while (b <= path.size()) {
+    const size_t e = std::min(path.find('.', b), path.size());
+    const std::string k = path.substr(b, e - b);
+    if (!cur->is_object() || !cur->contains(k)) return nullptr;
+    cur = &(*cur)[k];
+    b = e + 1;
+  }
+  return cur->is_null() ? nullptr : cur;
+}
+std::optional<double> num(const json& j, const std::string& path) {
+  const json* v = at_path(j, path);
+  if (v && v->is_number()) return v->get<double>();
+  if (v && v->is_object() && v->contains("total") && (*v)["total"].is_number()) return (*v)["total"].get<double>();
+  return std::nullopt;
+}
+std::string str(const json& j, const std::string& path) {
+  const json* v = at_path(j, path);
+  if (!v) return "";
+  return v->is_string() ? v->get<std::string>() : v->dump();
+}
+
+std::string fmt_num(std::optional<double> v, const char* f = "{:.3f}") {
+  if (!v) return "–";
+  return fmt::format(fmt::runtime(f), *v);
+}
+std::string fmt_sci(std::optional<double> v) { return v ? fmt::format("{:.3g}", *v) : "–"; }
+
+// The ANN's PSNR for a record: its own baseline, else the scene's ann record.
+std::optional<double> ann_psnr(const json& r, const std::map<std::string, double>& ann_by_scene) {
+  if (auto v = num(r, "ann.psnr_db")) return v;
+  auto it = ann_by_scene.find(str(r, "scene"));
+  if (it != ann_by_scene.end()) return it->second;
+  return std::nullopt;
+}
+
+std::string bits(const json& r) {
+  const std::string w = str(r, "point.weight_bits"), v = str(r, "point.vmem_bits");
+  return w.empty() ? "–" : w + "/" + v;
+}
+std::string arch_name(const json& r) {
+  std::string a = str(r, "point.arch");
+  if (a.empty()) a = str(r, "arch");
+  return a.empty() ? "–" : fs::path(a).stem().string();
+}
+std::string point_label(const json& r) {
+  return fmt::format("{} {} T={} T_temp={} {} w/v={} {}", str(r, "scene"), str(r, "backend"), str(r, "T"), str(r, "t_temp"),
+                     str(r, "coding"), bits(r), arch_name(r));
+}
+// The design point without the backend: what the ladder compares across simulators.
+std::string design_key(const json& r) {
+  return fmt::format("{}|T{}|tt{}|{}|{}|{}|{}|{}", str(r, "scene"), str(r, "T"), str(r, "t_temp"), str(r, "coding"), bits(r),
+                     arch_name(r), str(r, "views"), str(r, "crop"));
+}
+
+// A document rendered to Markdown and HTML with the same content.
+class Doc {
+ public:
+  void heading(int level, const std::string& t) {
+    md_ += std::string(static_cast<size_t>(level), '#') + " " + t + "\n\n";
+    html_ += fmt::format("<h{0}>{1}</h{0}>\n", level, esc(t));
+  }
+  void para(const std::string& t) {
+    md_ += t + "\n\n";
+    html_ += "<p>" + esc(t) + "</p>\n";
+  }
+  void bullets(const std::vector<std::string>& items) {
+    html_ += "<ul>\n";
+    for (const auto& i : items) {
+      md_ += "- " + i + "\n";
+      html_ += "<li>" + esc(i) + "</li>\n";
+    }
+    md_ += "\n";
+    html_ += "</ul>\n";
+  }
+  void table(const std::vector<std::string>& head, const std::vector<std::vector<std::string>>& rows) {
+    if (rows.empty()) {
+      para("(no data)");
+      return;
+    }
+    md_ += "|";
+    html_ += "<table>\n<tr>";
+    for (const auto& h : head) {
+      md_ += " " + h + " |";
+      html_ += "<th>" + esc(h) + "</th>";
+    }
+    md_ += "\n|";
+    html_ += "</tr>\n";
+    for (size_t i = 0; i < head.size(); ++i) md_ += "---|";
+    md_ += "\n";
+    for (const auto& r : rows) {
+      md_ += "|";
+      html_ += "<tr>";
+      for (const auto& c : r) {
+        md_ += " " + c + " |";
+        html_ += "<td>" + esc(c) + "</td>";
+      }
+      md_ += "\n";
+      html_ += "</tr>\n";
+    }
+    md_ += "\n";
+    html_ += "</table>\n";
+  }
+  void image(const std::string& rel, const std::string& alt) {
+    md_ += "![" + alt + "](" + rel + ")\n\n";
+    html_ += "<p><img src=\"" + esc(rel) + "\" alt=\"" + esc(alt) + "\"></p>\n";
+  }
+  std::string markdown() const { return md_; }
+  std::string html(const std::string& title) const {
+    return "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" + esc(title) +
+           "</title>\n<style>body{font-family:sans-serif;max-width:1200px;margin:2em auto}table{border-collapse:collapse;"
+           "font-size:12px}td,th{border:1px solid #bbb;padding:2px 6px}img{max-width:100%}</style></head><body>\n" +
+           html_ + "</body></html>\n";
+  }
+
+ private:
+  static std::string esc(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+      if (c == '<') o += "&lt;";
+      else if (c == '>') o += "&gt;";
+      else if (c == '&') o += "&amp;";
+      else if (c == '"') o += "&quot;";
+      else o += c;
+    }
+    return o;
+  }
+  std::string md_, html_;
+};
+
+}  // namespace
+
+std::vector<json> load_records(const std::string& dir) {
+  std::vector<json> out;
+  if (!fs::is_directory(dir)) fail("report --in {}: not a folder", dir);
+  const std::string res = dir + "/results.jsonl";
+  if (fs::exists(res)) {
+    repair_and_read_keys(res);  // validates every line (and cuts a torn tail)
+    std::ifstream f(res);
+    for (std::string l; std::getline(f, l);)
+      if (!l.empty()) out.push_back(json::parse(l));
+  }
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  for (const auto& p : files) {
+    json j;
+    try {
+      j = json::parse(read_file(p.string()));
+    } catch (const json::exception& e) {
+      fail("{}: not valid JSON: {}", p.string(), e.what());
+    }
+    if (j.is_object() && str(j, "schema") == "spikenerf.render.v1") out.push_back(j);
+  }
+  if (out.empty()) fail("report --in {}: no results.jsonl lines and no render reports (*.json)", dir);
+  return out;
+}
+
+std::vector<size_t> pareto_front(const std::vector<json>& recs, const std::string& key) {
+  std::vector<std::pair<double, double>> pts;
+  std::vector<size_t> idx;
+  for (size_t i = 0; i < recs.size(); ++i) {
+    const auto e = num(recs[i], key), p = num(recs[i], "psnr_db");
+    if (!kSnn.count(str(recs[i], "backend")) || !e || !p || !(*e > 0)) continue;
+    idx.push_back(i);
+  }
+  std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) {
+    const double ea = *num(recs[a], key), eb = *num(recs[b], key);
+    if (ea != eb) return ea < eb;
+    return *num(recs[a], "psnr_db") > *num(recs[b], "psnr_db");
+  });
+  std::vector<size_t> front;
+  double best = -1e300;
+  for (size_t i : idx) {
+    const double p = *num(recs[i], "psnr_db");
+    if (p > best) {
+      front.push_back(i);
+      best = p;
+    }
+  }
+  return front;
+}
+
+std::vector<LadderRow> fidelity_ladder(const std::vector<json>& recs) {
+  std::map<std::string, std::map<std::string, const json*>> groups;
+  for (const auto& r : recs) {
+    const std::string b = str(r, "backend");
+    if (b == "golden" || b == "systemc" || b == "rtl") groups[design_key(r)][b] = &r;
+  }
+  std::vector<LadderRow> rows;
+  auto rel = [](std::optional<double> x, std::optional<double> ref) -> json {
+    if (!x || !ref || *ref == 0) return nullptr;
+    return std::fabs(*x - *ref) / std::fabs(*ref);
+  };
+  for (const auto& [key, m] : groups) {
+    const json* rtl = m.count("rtl") ? m.at("rtl") : nullptr;
+    const auto rc = rtl ? num(*rtl, "cycles") : std::nullopt;
+    const auto re = rtl ? num(*rtl, "energy_j.snn_arch") : std::nullopt;
+    auto add = [&](const std::string& level, const json& r, std::optional<double> cyc, std::optional<double> en,
+                   std::optional<double> speed) {
+      LadderRow row;
+      row.point = point_label(r);
+      row.level = level;
+      row.speed = speed.value_or(0);
+      row.cycles = cyc ? json(*cyc) : json(nullptr);
+      row.energy_j = en ? json(*en) : json(nullptr);
+      row.cycle_err = rel(cyc, rc);
+      row.energy_err = rel(en, re);
+      rows.push_back(row);
+    };
+    // analytic: the closed-form estimate from op counts, when the arch fragment provides it.
+    for (const char* lvl : {"golden", "systemc", "rtl"}) {
+      if (!m.count(lvl)) continue;
+      const json& r = *m.at(lvl);
+      if (std::string(lvl) == "golden" && (num(r, "analytic.cycles") || num(r, "analytic.energy_j")))
+        add("analytic", r, num(r, "analytic.cycles"), num(r, "analytic.energy_j"), num(r, "analytic.samples_per_s"));
+      const auto cyc = std::string(lvl) == "golden" ? std::nullopt : num(r, "cycles");
+      add(lvl, r, cyc, num(r, "energy_j.snn_arch"), num(r, "sim_samples_per_s"));
+    }
+  }
+  return rows;
+}
+
+ReportOutput build_report(const std::string& in_dir, const std::string& out_dir, const std::string& plot_script,
+                          const std::string& python) {
+  std::vector<json> recs = load_records(in_dir);
+  make_dirs(out_dir);
+  std::sort(recs.begin(), recs.end(), [](const json& a, const json& b) {
+    auto k = [](const json& r) {
+      return fmt::format("{}|{:02d}|{:06d}|{:06d}|{}|{}", str(r, "scene"),
+                         r.value("backend", "") == "ann" ? 0 : (r.value("backend", "") == "reference" ? 1 : 2),
+                         r.value("T", 0), r.value("t_temp", 0), bits(r), r.value("backend", ""));
+    };
+    return k(a) < k(b);
+  });
+  std::map<std::string, double> ann_by_scene;
+  for (const auto& r : recs)
+    if (str(r, "backend") == "ann" && num(r, "psnr_db")) ann_by_scene[str(r, "scene")] = *num(r, "psnr_db");
+
+  std::set<std::string> sweeps, scenes;
+  for (const auto& r : recs) {
+    if (!str(r, "sweep").empty()) sweeps.insert(str(r, "sweep"));
+    scenes.insert(str(r, "scene"));
+  }
+  std::string title = "spikenerf report";
+  if (!sweeps.empty()) {
+    title += ":";
+    for (const auto& s : sweeps) title += " " + s;
+  }
+  Doc d;
+  d.heading(1, title);
+  {
+    std::string sc;
+    for (const auto& s : scenes) sc += (sc.empty() ? "" : ", ") + s;
+    d.para(fmt::format("{} records from `{}` (scenes: {}). Every number below was measured by `spikenerf render`; "
+                       "the JSON keys are those of docs/reports.md.",
+                       recs.size(), in_dir, sc));
+  }
+
+  // Every design point.
+  d.heading(2, "Design points");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& r : recs) {
+    const auto p = num(r, "psnr_db"), a = ann_psnr(r, ann_by_scene);
+    const bool snn = kSnn.count(str(r, "backend")) > 0;
+    rows.push_back({str(r, "scene"), str(r, "backend"), snn ? str(r, "T") : "–", snn ? str(r, "t_temp") : "–",
+                    snn ? str(r, "coding") : "–", bits(r), arch_name(r), fmt_num(p),
+                    snn && p && a ? fmt_num(*a - *p) : "–", fmt_num(num(r, "psnr_vs_ann_db")), fmt_num(num(r, "ssim"), "{:.4f}"),
+                    fmt_sci(num(r, "ops.ac")), fmt_num(num(r, "energy_ratio_paper")), fmt_num(num(r, "energy_ratio_arch")),
+                    fmt_sci(num(r, "fps")), fmt_sci(num(r, "cycles")),
+                    fmt_num(num(r, "samples.saved_fraction").has_value() ? std::optional<double>(100 * *num(r, "samples.saved_fraction")) : std::nullopt, "{:.1f}"),
+                    fmt_sci(num(r, "sim_samples_per_s")), fmt_num(num(r, "wall_s"), "{:.1f}")});
+  }
+  d.table({"scene", "backend", "T", "T_temp", "coding", "w/v bits", "arch", "PSNR dB", "loss vs ANN dB", "PSNR vs ANN render dB",
+           "SSIM", "ACs", "ratio (paper)", "ratio (arch)", "fps", "cycles", "samples saved %", "sim samples/s", "wall s"},
+          rows);
+
+  // Pareto frontiers.
+  for (const auto& [key, name] : std::vector<std::pair<std::string, std::string>>{{"energy_j.snn_paper", "paper model"},
+                                                                                  {"energy_j.snn_arch", "arch model"}}) {
+    const auto front = pareto_front(recs, key);
+    if (front.empty()) continue;
+    d.heading(2, "Pareto frontier: PSNR against energy (" + name + ")");
+    std::vector<std::vector<std::string>> fr;
+    for (size_t i : front) {
+      const auto& r = recs[i];
+      const auto p = num(r, "psnr_db"), a = ann_psnr(r, ann_by_scene);
+      fr.push_back({point_label(r), fmt_sci(num(r, key)), fmt_num(p), p && a ? fmt_num(*a - *p) : "–",
+                    fmt_num(num(r, key == "energy_j.snn_paper" ? "energy_ratio_paper" : "energy_ratio_arch"))});
+    }
+    d.table({"point", "energy J", "PSNR dB", "loss vs ANN dB", "energy ratio"}, fr);
+  }
+
+  // Against the paper's best ratio.
+  {
+    d.heading(2, fmt::format("Against the paper: loss ≤ {} dB and energy ratio > {}×", kLossBudgetDb, kPaperBestRatio));
+    const json* best = nullptr;
+    const json* best_ok_loss = nullptr;
+    for (const auto& r : recs) {
+      const auto p = num(r, "psnr_db"), a = ann_psnr(r, ann_by_scene), ratio = num(r, "energy_ratio_paper");
+      if (!kSnn.count(str(r, "backend")) || !p || !a || !ratio) continue;
+      if (*a - *p <= kLossBudgetDb) {
+        if (!best_ok_loss || *ratio > *num(*best_ok_loss, "energy_ratio_paper")) best_ok_loss = &r;
+        if (*ratio > kPaperBestRatio && (!best || *ratio > *num(*best, "energy_ratio_paper"))) best = &r;
+      }
+    }
+    if (best) {
+      d.para(fmt::format("Yes: {} loses {:.3f} dB against the ANN at a paper-model energy ratio of {:.3f}× (the paper's "
+                         "best is {}×).",
+                         point_label(*best), *ann_psnr(*best, ann_by_scene) - *num(*best, "psnr_db"),
+                         *num(*best, "energy_ratio_paper"), kPaperBestRatio));
+    } else if (best_ok_loss) {
+      d.para(fmt::format("No point beats {}× within {} dB. The best ratio within the loss budget is {:.3f}× ({}). "
+                         "The frontier above shows what the measured points trade.",
+                         kPaperBestRatio, kLossBudgetDb, *num(*best_ok_loss, "energy_ratio_paper"), point_label(*best_ok_loss)));
+    } else {
+      d.para("No SNN point with an ANN baseline stays within the loss budget; see the frontier above.");
+    }
+  }
+
+  // Scene-adaptive work.
+  {
+    std::vector<std::vector<std::string>> sr;
+    for (const auto& r : recs) {
+      const json* o = at_path(r, "options");
+      if (!o) continue;
+      const bool occ = o->value("occupancy", false), es = o->value("early_stop", false);
+      sr.push_back({point_label(r), occ ? "on" : "off", es ? "on" : "off", str(r, "samples.total"), str(r, "samples.evaluated"),
+                    str(r, "samples.skipped_occupancy"), str(r, "samples.skipped_early"), str(r, "samples.stopped_ets"),
+                    fmt_num(num(r, "samples.saved_fraction").has_value() ? std::optional<double>(100 * *num(r, "samples.saved_fraction")) : std::nullopt, "{:.1f}"),
+                    fmt_num(num(r, "psnr_db"))});
+    }
+    d.heading(2, "Scene-adaptive work");
+    d.para("Samples that reach the backend after the occupancy grid and early ray termination, and the samples the ETS "
+           "stops at T_temp.");
+    d.table({"point", "occupancy", "early stop", "samples", "evaluated", "skipped (grid)", "skipped (early)", "stopped (ETS)",
+             "saved %", "PSNR dB"},
+            sr);
+  }
+
+  // Fidelity ladder.
+  const auto ladder = fidelity_ladder(recs);
+  d.heading(2, "Fidelity ladder");
+  d.para("Each simulator's speed against its cycle and energy error relative to rtl on the same design point (golden is "
+         "functional: it has no cycles).");
+  {
+    std::vector<std::vector<std::string>> lr;
+    auto pct = [](const json& v) { return v.is_null() ? std::string("–") : fmt::format("{:.3f}%", 100 * v.get<double>()); };
+    for (const auto& row : ladder)
+      lr.push_back({row.point, row.level, fmt_sci(row.speed), row.cycles.is_null() ? "–" : fmt::format("{:.0f}", row.cycles.get<double>()),
+                    pct(row.cycle_err), row.energy_j.is_null() ? "–" : fmt::format("{:.3g}", row.energy_j.get<double>()),
+                    pct(row.energy_err)});
+    d.table({"point", "level", "samples/s", "cycles", "cycle error", "energy J (arch)", "energy error"}, lr);
+  }
+
+  // Plots.
+  ReportOutput out;
+  if (!plot_script.empty()) {
+    const std::string plots = out_dir + "/plots";
+    make_dirs(plots);
+    const std::string rec_path = out_dir + "/records.json", lad_path = out_dir + "/ladder.json";
+    write_file_atomic(rec_path, json(recs).dump());
+    json lj = json::array();
+    for (const auto& r : ladder)
+      lj.push_back({{"point", r.point}, {"level", r.level}, {"speed", r.speed}, {"cycles", r.cycles}, {"energy_j", r.energy_j},
+                    {"cycle_err", r.cycle_err}, {"energy_err", r.energy_err}});
+    write_file_atomic(lad_path, lj.dump());
+    const std::string log = out_dir + "/plot.log";
+    fs::remove(log);
+    const int rc = run_process({python, plot_script, "--in", rec_path, "--ladder", lad_path, "--out", plots}, log);
+    if (rc != 0) fail("report: {} {} failed (exit {}), see {}", python, plot_script, rc, log);
+    std::ifstream f(log);
+    for (std::string l; std::getline(f, l);)
+      if (l.size() > 4 && l.substr(l.size() - 4) == ".png") out.plots.push_back(l);
+    d.heading(2, "Plots");
+    for (const auto& p : out.plots) {
+      const std::string rel = "plots/" + fs::path(p).filename().string();
+      d.image(rel, fs::path(p).stem().string());
+    }
+  }
+  out.markdown = d.markdown();
+  out.html = d.html(title);
+  write_file_atomic(out_dir + "/report.md", out.markdown);
+  write_file_atomic(out_dir + "/report.html", out.html);
+  return out;
+}
+
+}  // namespace spikenerf::reports

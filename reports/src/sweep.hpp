@@ -1,0 +1,83 @@
+#pragma once
+// `spikenerf sweep`: the Cartesian product of scene × T × T_temp × coding × bit widths × arch ×
+// backend (reports/sweeps/*.yaml), every point a `spikenerf render` run in its own process,
+// all cores busy. Results are one JSON line per point in DIR/results.jsonl. The file is the
+// resume state: a point whose key has a line is finished and skipped; a line is appended with
+// one O_APPEND write under a lock and fsync'ed, and a torn last line (a kill during the write)
+// is cut off on the next start, so the file never holds a corrupt or duplicate line.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace spikenerf::reports {
+
+struct SweepScene {
+  std::string name;
+  std::string data;  // dataset folder
+  std::string ann;   // the trained ANN model
+};
+
+struct SweepSpec {
+  std::string name;
+  std::vector<SweepScene> scenes;
+  std::string split = "test", views = "0", crop;
+  int downscale = 1;
+  std::vector<int> T{256};
+  std::vector<int> t_temp{0};  // 0: T_temp = T (no ETS)
+  std::vector<std::string> coding{"poisson"};
+  std::vector<int> weight_bits{16}, vmem_bits{32};
+  std::vector<std::string> arch{"default"};
+  std::vector<std::string> backend{"golden"};
+  std::string lambda = "max";
+  std::string occupancy = "auto", early_stop = "off";
+  uint32_t seed = 0;
+  bool compare_golden = false;  // systemc/rtl points also run golden
+  int jobs = 0;                 // parallel points; 0 = every core
+};
+
+// Parses and validates; unknown keys and bad values fail with the key path. Relative paths in
+// the spec are resolved against `base_dir` (the folder of the spec... or the cwd: see cpp).
+SweepSpec parse_sweep_spec(const std::string& yaml_text, const std::string& name, const std::string& base_dir);
+SweepSpec load_sweep_spec(const std::string& path);
+
+// One design point. Parameters a backend ignores are normalised away (ann: no T/coding/bits/
+// arch; reference: no bits/arch), so the product never runs the same render twice.
+struct SweepPoint {
+  std::string scene, backend, coding, arch;
+  int T = 0, t_temp = 0, weight_bits = 0, vmem_bits = 0;
+  std::string key() const;  // stable, unique per distinct point
+  nlohmann::json to_json() const;
+};
+std::vector<SweepPoint> expand(const SweepSpec& s);
+
+// Results file handling (exposed for tests).
+// Cuts a torn last line, checks every other line parses; returns the keys present. Fails on a
+// corrupt line that is not the last, or a duplicate key.
+std::set<std::string> repair_and_read_keys(const std::string& results_path);
+// Appends `line` + '\n' with one write(2) on an O_APPEND descriptor, then fsync.
+void append_line(const std::string& path, const std::string& line);
+
+// Runs one point and returns its record (the render report plus "point" and "key"); throws on
+// failure. The default runs the `spikenerf` binary.
+using PointRunner = std::function<nlohmann::json(const SweepPoint&)>;
+
+struct SweepStats {
+  size_t points = 0, skipped = 0, ran = 0, failed = 0;
+};
+// Runs every point not yet in DIR/results.jsonl with `jobs` workers (spec.jobs, 0 = cores).
+SweepStats run_sweep(const SweepSpec& spec, const std::vector<SweepPoint>& points, const std::string& out_dir,
+                     const PointRunner& run, bool progress = true);
+
+// The runner that executes the `spikenerf` binary `exe`: convert (once per scene), compile
+// (once per program), render, with logs in DIR/work/logs.
+PointRunner process_runner(const SweepSpec& spec, const std::string& exe, const std::string& out_dir);
+
+// Runs argv (argv[0] is the program path) with stdout and stderr appended to `log`; returns the
+// exit status (128 + signal when killed).
+int run_process(const std::vector<std::string>& argv, const std::string& log);
+
+}  // namespace spikenerf::reports
