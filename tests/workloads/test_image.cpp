@@ -142,8 +142,27 @@ TEST(Image, ReadRejectsMissingAndGarbage) {
     EXPECT_NE(std::string(e.what()).find("none.png"), std::string::npos);
     EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
   }
+  auto message = [](const std::string& path) {
+    try {
+      read_image(path);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
   write_file_atomic(d + "/junk.png", std::string("\x89PNG\r\n\x1a\n garbage", 17));
-  EXPECT_THROW(read_image(d + "/junk.png"), Error);
+  EXPECT_NE(message(d + "/junk.png").find("junk.png: offset 8: PNG"), std::string::npos) << message(d + "/junk.png");
+  // Truncated and bit-flipped copies of a real PNG: caught before libpng (which would print
+  // its own line on stderr), with the offset.
+  write_png(d + "/ok.png", Image(16, 16, 4, 0.3f));
+  const std::string good = read_file(d + "/ok.png");
+  write_file_atomic(d + "/cut.png", good.substr(0, good.size() / 2));
+  EXPECT_NE(message(d + "/cut.png").find("truncated"), std::string::npos) << message(d + "/cut.png");
+  std::string flipped = good;
+  flipped[flipped.size() - 20] ^= 0x10;  // inside the last IDAT
+  write_file_atomic(d + "/flip.png", flipped);
+  EXPECT_NE(message(d + "/flip.png").find("bad CRC"), std::string::npos) << message(d + "/flip.png");
+  EXPECT_EQ(message(d + "/ok.png"), "accepted");
   // A write into a missing folder fails cleanly.
   EXPECT_THROW(write_png(d + "/no/such/dir/x.png", Image(2, 2, 3)), Error);
 }

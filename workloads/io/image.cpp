@@ -6,10 +6,14 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <limits>
+#include <sstream>
 
 namespace spikenerf {
 namespace {
@@ -91,6 +95,45 @@ std::vector<double> filter_valid(const std::vector<double>& x, int w, int h, con
   return out;
 }
 
+uint32_t crc32(const unsigned char* p, size_t n, uint32_t c = 0xffffffffu) {
+  static const auto table = [] {
+    std::array<uint32_t, 256> t{};
+    for (uint32_t i = 0; i < 256; ++i) {
+      uint32_t v = i;
+      for (int k = 0; k < 8; ++k) v = (v & 1) ? 0xedb88320u ^ (v >> 1) : v >> 1;
+      t[i] = v;
+    }
+    return t;
+  }();
+  for (size_t i = 0; i < n; ++i) c = table[(c ^ p[i]) & 0xff] ^ (c >> 8);
+  return c;
+}
+
+uint32_t be32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
+
+// libpng reports a damaged file on stderr by itself (a second line besides ours), so the
+// chunk structure of a PNG is checked first: every chunk inside the file, its CRC right, and
+// an IEND at the end. A truncated or bit-flipped file is rejected here with the offset.
+void check_png_chunks(const std::string& path, const std::string& bytes) {
+  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  const auto* b = reinterpret_cast<const unsigned char*>(bytes.data());
+  if (bytes.size() < 8 || std::memcmp(b, sig, 8) != 0) return;  // not a PNG: OIIO decides
+  size_t off = 8;
+  while (true) {
+    if (bytes.size() - off < 12) fail("{}: offset {}: PNG truncated (no IEND chunk)", path, off);
+    const uint32_t len = be32(b + off);
+    const std::string type(bytes, off + 4, 4);
+    if (len > bytes.size() - off - 12)
+      fail("{}: offset {}: PNG chunk '{}' of {} bytes runs past the end of the file (truncated)", path, off, type, len);
+    if (crc32(b + off + 4, len + 4) ^ 0xffffffffu ^ be32(b + off + 8 + len))
+      fail("{}: offset {}: PNG chunk '{}' has a bad CRC (corrupt file)", path, off, type);
+    off += 12 + len;
+    if (type == "IEND") return;
+  }
+}
+
 }  // namespace
 
 Image::Image(int w, int h, int c, float fill) : width(w), height(h), channels(c) {
@@ -105,6 +148,13 @@ unsigned char quantize_u8(float v) {
 }
 
 Image read_image(const std::string& path) {
+  {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) fail("{}: cannot open image for reading", path);
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    check_png_chunks(path, ss.str());
+  }
   OIIO::ImageSpec config;
   config.attribute("oiio:UnassociatedAlpha", 1);
   auto in = OIIO::ImageInput::open(path, &config);

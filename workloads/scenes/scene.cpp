@@ -155,15 +155,25 @@ GroundTruth integrate(const std::vector<std::unique_ptr<Primitive>>& prims, cons
     for (int i = 0; i < n && tau < kTauStop; ++i) {
       const double s0 = a + i * h;
       const Vec3 x = o + (s0 + 0.5 * h) * u;
-      double sigma = solid;
-      for (const auto* p : active)
-        if (!p->homogeneous()) sigma += p->density(x);
       if (solid > 0) {
         // A solid absorbs within 1/sigma of its surface: its colour must be read there, as
         // in a homogeneous segment, not at the sub-step midpoint.
+        double sigma = solid;
+        for (const auto* p : active)
+          if (!p->homogeneous()) sigma += p->density(x);
         homogeneous(s0, h, sigma, mix, false);
       } else {
-        const Vec3 c = mix(x);
+        // Media only: density and colour at the midpoint in one pass.
+        double sigma = 0;
+        Vec3 c = Vec3::Zero();
+        for (const auto* p : active) {
+          const double sp = p->density(x);
+          if (sp > 0) {
+            sigma += sp;
+            c += sp * p->color(x, u);
+          }
+        }
+        if (sigma > 0) c /= sigma;
         homogeneous(s0, h, sigma, [&](const Vec3&) { return c; }, true);
       }
     }
