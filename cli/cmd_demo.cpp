@@ -1,7 +1,11 @@
-// `spikenerf demo`: the README's main job. For now it generates the default scene, writes a
-// few ground-truth views and a short report; later stages (train, convert, compile, render on
-// every backend) slot in as further stage_* functions between them.
+// `spikenerf demo`: the README's main job (issue 8). On the built-in default scene it runs the
+// whole pipeline with the shipped model: scene -> convert -> compile -> render through golden
+// (and the ANN baseline) -> one crop through systemc and rtl, each checked bit for bit against
+// golden -> OUT/report.json, OUT/summary.md and a summary table. Every stage after the scene is
+// the user-facing subcommand run as a child process, so the demo exercises exactly what a user
+// runs, and each stage's log is kept in OUT/logs.
 #include "cli/registry.hpp"
+#include "reports/src/sweep.hpp"
 #include "workloads/dataset/dataset.hpp"
 #include "workloads/io/atomic_file.hpp"
 #include "workloads/io/error.hpp"
@@ -9,12 +13,15 @@
 #include "workloads/scenes/scene.hpp"
 
 #include <fmt/core.h>
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <memory>
+#include <vector>
 
 namespace spikenerf::cli {
 namespace {
@@ -24,6 +31,13 @@ struct DemoSpec {
   int res = 100;
   uint64_t seed = 0;
   int views = 4;  // ground-truth views written to OUT/views
+  std::string model;         // default: workloads/models/spheres.safetensors
+  std::string arch = "default";
+  std::string render_views = "0-3";  // test views rendered through golden and the ANN
+  std::string crop = "42,42,16,16";  // the window run through systemc and rtl (view 0)
+  int T = 256;
+  int t_temp = 16;
+  int threads = 2;
 };
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
@@ -31,10 +45,18 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 void progress_bar(const char* what, int done, int total) {
+  // Redrawn only when the bar grows, and only on a terminal: logs get the final line alone.
+  static int last_fill = -1;
   const int width = 30, fill = total > 0 ? done * width / total : width;
+  if (fill == last_fill && done != total) return;
+  last_fill = fill;
+  if (!::isatty(2) && done != total) return;
   fmt::print(stderr, "\r{} [{}{}] {}/{}", what, std::string(static_cast<size_t>(fill), '#'),
              std::string(static_cast<size_t>(width - fill), ' '), done, total);
-  if (done == total) fmt::print(stderr, "\n");
+  if (done == total) {
+    fmt::print(stderr, "\n");
+    last_fill = -1;
+  }
   std::fflush(stderr);
 }
 
@@ -75,34 +97,155 @@ nlohmann::ordered_json stage_views(const DemoSpec& spec, const scenes::Scene& sc
   return views;
 }
 
-// Stage 3: OUT/report.json and OUT/summary.md.
-void stage_report(const DemoSpec& spec, const nlohmann::ordered_json& report) {
-  write_file_atomic(spec.out + "/report.json", report.dump(2) + "\n");
-  std::string md = "# spikenerf demo\n\n";
-  const auto& s = report["scene"];
-  md += fmt::format("Scene `{}` at {}x{} (seed {}): {} train, {} val, {} test views in `{}`, generated in {:.2f} s.\n\n",
-                    s["name"].get<std::string>(), s["res"].get<int>(), s["res"].get<int>(), s["seed"].get<uint64_t>(),
-                    s["train"].get<int>(), s["val"].get<int>(), s["test"].get<int>(), s["dir"].get<std::string>(),
-                    s["seconds"].get<double>());
-  md += "| view | ground truth | PSNR 8-bit file vs exact (dB) | SSIM |\n|---|---|---|---|\n";
-  for (const auto& v : report["views"]) {
-    const auto& p = v["psnr_8bit_vs_exact_db"];
-    md += fmt::format("| {} | `{}` | {} | {:.6f} |\n", v["view"].get<std::string>(), v["png"].get<std::string>(),
-                      p.is_number() ? fmt::format("{:.2f}", p.get<double>()) : p.get<std::string>(),
-                      v["ssim_8bit_vs_exact"].get<double>());
+
+// Runs one `spikenerf` subcommand as a child process; its output goes to OUT/logs/NAME.log.
+double run_stage(const DemoSpec& spec, const std::string& name, std::vector<std::string> args) {
+  const auto t0 = std::chrono::steady_clock::now();
+  make_dirs(spec.out + "/logs");
+  const std::string log = spec.out + "/logs/" + name + ".log";
+  std::remove(log.c_str());
+  args.insert(args.begin(), "/proc/self/exe");
+  args.push_back("--quiet");
+  fmt::print(stderr, "demo: {} ...\n", name);
+  int rc = reports::run_process(args, log);
+  if (rc != 0) {
+    // Not every subcommand has --quiet; retry without it before giving up.
+    args.pop_back();
+    std::remove(log.c_str());
+    rc = reports::run_process(args, log);
   }
-  md += "\nLater stages (train, convert, compile, render on each backend) are not part of the demo yet.\n";
-  write_file_atomic(spec.out + "/summary.md", md);
+  if (rc != 0) fail("demo: stage '{}' failed with status {} (log: {})", name, rc, log);
+  return seconds_since(t0);
 }
 
-Registrar reg("demo", "generate the default scene, its ground-truth views and a short report", [](CLI::App& sub) {
+nlohmann::json read_json(const std::string& path) {
+  try {
+    return nlohmann::json::parse(read_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    fail("{}: not valid JSON: {}", path, e.what());
+  }
+}
+
+double num(const nlohmann::json& j, const char* ptr) {
+  const auto p = nlohmann::json::json_pointer(ptr);
+  return j.contains(p) && j.at(p).is_number() ? j.at(p).get<double>() : std::nan("");
+}
+
+std::string fmt_num(double v, const char* f) {
+  return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : std::string("n/a");
+}
+
+// The pipeline after the scene: convert, compile, render on each backend.
+nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
+  const std::string src = SPIKENERF_SOURCE_DIR;
+  const std::string model = spec.model.empty() ? src + "/workloads/models/spheres.safetensors" : spec.model;
+  if (!std::ifstream(model)) fail("demo: {}: shipped model not found (pass --model)", model);
+  const std::string data = spec.out + "/scene";
+  const std::string snn = spec.out + "/spheres.snn.safetensors";
+  const std::string prog = spec.out + "/spheres.snp";
+  const std::string th = std::to_string(spec.threads);
+  nlohmann::ordered_json st;
+  st["model"] = model;
+  st["convert_s"] = run_stage(spec, "convert",
+                              {"convert", "--model", model, "--data", data, "--out", snn, "--T", std::to_string(spec.T),
+                               "--t-temp", std::to_string(spec.t_temp)});
+  st["compile_s"] = run_stage(spec, "compile", {"compile", "--snn", snn, "--arch", spec.arch, "--out", prog, "--asm",
+                                                spec.out + "/spheres.s"});
+  st["ann_s"] = run_stage(spec, "render_ann", {"render", "--backend", "ann", "--model", model, "--data", data, "--split",
+                                               "test", "--views", spec.render_views, "--out", spec.out + "/ann",
+                                               "--report", spec.out + "/ann.json", "--threads", th});
+  st["golden_s"] = run_stage(spec, "render_golden",
+                             {"render", "--backend", "golden", "--program", prog, "--ann", model, "--arch", spec.arch,
+                              "--data", data, "--split", "test", "--views", spec.render_views, "--out",
+                              spec.out + "/golden", "--report", spec.out + "/golden.json", "--threads", th});
+  for (const char* be : {"systemc", "rtl"}) {
+    st[std::string(be) + "_s"] =
+        run_stage(spec, std::string("render_") + be,
+                  {"render", "--backend", be, "--program", prog, "--ann", model, "--arch", spec.arch, "--data", data,
+                   "--split", "test", "--views", "0", "--crop", spec.crop, "--compare-golden", "--out",
+                   spec.out + "/" + be, "--report", spec.out + "/" + be + ".json"});
+  }
+  return st;
+}
+
+// OUT/report.json and OUT/summary.md, and the summary table on stdout.
+void stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
+  const auto ann = read_json(spec.out + "/ann.json");
+  const auto gold = read_json(spec.out + "/golden.json");
+  const auto sc = read_json(spec.out + "/systemc.json");
+  const auto rtl = read_json(spec.out + "/rtl.json");
+  const bool exact = sc.value("bit_exact_vs_golden", false) && rtl.value("bit_exact_vs_golden", false);
+  const double arch_ratio = num(gold, "/energy_j/ratio_ann_over_snn");
+  nlohmann::ordered_json sum;
+  sum["psnr_ann_db"] = num(ann, "/psnr_db");
+  sum["psnr_snn_golden_db"] = num(gold, "/psnr_db");
+  sum["psnr_snn_vs_ann_db"] = num(gold, "/psnr_vs_ann_db");
+  sum["energy_j_ann_paper"] = num(gold, "/energy_j/ann_paper");
+  sum["energy_j_snn_paper"] = num(gold, "/energy_j/snn_paper");
+  sum["energy_ratio_paper"] = num(gold, "/energy_ratio_paper");
+  sum["energy_j_snn_arch"] = num(gold, "/energy_j/snn_arch/total");
+  sum["energy_j_ann_arch"] = num(gold, "/energy_j/ann_arch/total");
+  sum["energy_ratio_arch"] = arch_ratio;
+  sum["cycles_crop_systemc"] = num(sc, "/cycles");
+  sum["cycles_crop_rtl"] = num(rtl, "/cycles");
+  sum["fps_systemc"] = num(sc, "/fps");
+  sum["latency_s_per_ray_systemc"] = num(sc, "/latency_s/per_ray");
+  sum["bit_exact_systemc_vs_golden"] = sc.value("bit_exact_vs_golden", false);
+  sum["bit_exact_rtl_vs_golden"] = rtl.value("bit_exact_vs_golden", false);
+  sum["cycles_equal_rtl_systemc"] = num(sc, "/cycles") == num(rtl, "/cycles");
+  sum["bit_exact"] = exact;
+  report["summary"] = sum;
+  report["reports"] = {{"ann", spec.out + "/ann.json"}, {"golden", spec.out + "/golden.json"},
+                       {"systemc", spec.out + "/systemc.json"}, {"rtl", spec.out + "/rtl.json"}};
+  write_file_atomic(spec.out + "/report.json", report.dump(2) + "\n");
+
+  const auto& s = report["scene"];
+  std::string rows;
+  auto row = [&](const std::string& k, const std::string& v) { rows += fmt::format("| {} | {} |\n", k, v); };
+  row("scene", fmt::format("`{}` {}x{}, test views {}", s["name"].get<std::string>(), s["res"].get<int>(),
+                           s["res"].get<int>(), spec.render_views));
+  row("PSNR ANN (dB)", fmt_num(sum["psnr_ann_db"], "{:.2f}"));
+  row(fmt::format("PSNR SNN golden, T={} T_temp={} (dB)", spec.T, spec.t_temp), fmt_num(sum["psnr_snn_golden_db"], "{:.2f}"));
+  row("PSNR SNN vs ANN render (dB)", fmt_num(sum["psnr_snn_vs_ann_db"], "{:.2f}"));
+  row("energy ANN / SNN, paper model", fmt::format("{} J / {} J = {}x", fmt_num(sum["energy_j_ann_paper"], "{:.3e}"),
+                                                   fmt_num(sum["energy_j_snn_paper"], "{:.3e}"),
+                                                   fmt_num(sum["energy_ratio_paper"], "{:.2f}")));
+  row("energy ANN / SNN, arch model", fmt::format("{} J / {} J = {}x", fmt_num(sum["energy_j_ann_arch"], "{:.3e}"),
+                                                  fmt_num(sum["energy_j_snn_arch"], "{:.3e}"), fmt_num(arch_ratio, "{:.2f}")));
+  row(fmt::format("cycles, crop {} of view 0 (systemc / rtl)", spec.crop),
+      fmt::format("{} / {}", fmt_num(sum["cycles_crop_systemc"], "{:.0f}"), fmt_num(sum["cycles_crop_rtl"], "{:.0f}")));
+  row("latency per ray (systemc)", fmt_num(sum["latency_s_per_ray_systemc"], "{:.3e}") + " s");
+  row(fmt::format("fps at the `{}` clock (systemc)", spec.arch), fmt_num(sum["fps_systemc"], "{:.4g}"));
+  row("bit-exact systemc / rtl vs golden", fmt::format("{} / {}", sum["bit_exact_systemc_vs_golden"].get<bool>() ? "yes" : "NO",
+                                                       sum["bit_exact_rtl_vs_golden"].get<bool>() ? "yes" : "NO"));
+  const std::string table = "| quantity | value |\n|---|---|\n" + rows;
+  std::string md = "# spikenerf demo\n\n" + table;
+  md += fmt::format("\nRenders: `ann/`, `golden/`, `systemc/`, `rtl/`; per-backend reports `*.json` (keys in "
+                    "docs/reports.md); stage logs in `logs/`. Total wall time {:.0f} s.\n",
+                    report["seconds"].get<double>());
+  write_file_atomic(spec.out + "/summary.md", md);
+  fmt::print("\n{}\n", table);
+  fmt::print("verdict: {}\nreport: {}/report.json, {}/summary.md\n",
+             exact ? "systemc and rtl are bit-identical to golden" : "MISMATCH against golden", spec.out, spec.out);
+}
+
+Registrar reg("demo", "the main job: default scene -> shipped model -> SNN -> program -> golden, systemc, rtl -> report",
+              [](CLI::App& sub) {
   auto spec = std::make_shared<DemoSpec>();
   sub.add_option("--out", spec->out, "output folder")->capture_default_str();
-  sub.add_option("--res", spec->res, "image width and height")->capture_default_str()->check(CLI::Range(8, 4096));
+  sub.add_option("--res", spec->res, "image width and height (the shipped model is trained at 100)")->capture_default_str()->check(CLI::Range(8, 4096));
   sub.add_option("--seed", spec->seed, "camera pose seed")->capture_default_str();
   sub.add_option("--views", spec->views, "ground-truth test views to write")->capture_default_str()->check(CLI::Range(0, 200));
+  sub.add_option("--model", spec->model, "the ANN model (default: the shipped spheres model)");
+  sub.add_option("--arch", spec->arch, "architecture config")->capture_default_str();
+  sub.add_option("--render-views", spec->render_views, "test views rendered through golden")->capture_default_str();
+  sub.add_option("--crop", spec->crop, "X,Y,W,H window of view 0 run through systemc and rtl")->capture_default_str();
+  sub.add_option("--T", spec->T, "SNN time steps")->capture_default_str()->check(CLI::Range(1, 8191));
+  sub.add_option("--t-temp", spec->t_temp, "ETS phase-1 steps")->capture_default_str()->check(CLI::Range(1, 8191));
+  sub.add_option("--threads", spec->threads, "render threads")->capture_default_str()->check(CLI::Range(1, 256));
   return [=]() -> int {
     const auto t0 = std::chrono::steady_clock::now();
+    if (spec->t_temp > spec->T) fail("demo: --t-temp {} exceeds --T {}", spec->t_temp, spec->T);
     make_dirs(spec->out);
     const auto scene = scenes::make_scene(scenes::default_scene());
     nlohmann::ordered_json report;
@@ -110,14 +253,12 @@ Registrar reg("demo", "generate the default scene, its ground-truth views and a 
     report["version"] = SPIKENERF_VERSION;
     report["scene"] = stage_scene(*spec, *scene);
     report["views"] = stage_views(*spec, *scene);
+    report["pipeline"] = stage_pipeline(*spec);
+    report["T"] = spec->T;
+    report["t_temp"] = spec->t_temp;
+    report["arch"] = spec->arch;
     report["seconds"] = seconds_since(t0);
     stage_report(*spec, report);
-    fmt::print("demo: scene '{}' {}x{} -> {}/scene ({:.2f} s)\n", scene->name(), spec->res, spec->res, spec->out,
-               report["scene"]["seconds"].get<double>());
-    for (const auto& v : report["views"])
-      fmt::print("  {}: {}  (8-bit vs exact: PSNR {} dB)\n", v["view"].get<std::string>(), v["png"].get<std::string>(),
-                 v["psnr_8bit_vs_exact_db"].dump());
-    fmt::print("report: {}/report.json, {}/summary.md\n", spec->out, spec->out);
     return 0;
   };
 });

@@ -5,6 +5,7 @@
 #include "workloads/scenes/scene.hpp"
 
 #include <fmt/core.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
@@ -16,11 +17,18 @@ namespace {
 
 // One progress bar on stderr, redrawn in place.
 void progress_bar(const char* what, int done, int total) {
-  const int width = 30;
-  const int fill = total > 0 ? done * width / total : width;
+  // Redrawn only when the bar grows, and only on a terminal: logs get the final line alone.
+  static int last_fill = -1;
+  const int width = 30, fill = total > 0 ? done * width / total : width;
+  if (fill == last_fill && done != total) return;
+  last_fill = fill;
+  if (!::isatty(2) && done != total) return;
   fmt::print(stderr, "\r{} [{}{}] {}/{}", what, std::string(static_cast<size_t>(fill), '#'),
              std::string(static_cast<size_t>(width - fill), ' '), done, total);
-  if (done == total) fmt::print(stderr, "\n");
+  if (done == total) {
+    fmt::print(stderr, "\n");
+    last_fill = -1;
+  }
   std::fflush(stderr);
 }
 
