@@ -262,11 +262,14 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
       spec.custom_norm = custom;
       return passes::convert(m, calib, spec);
     };
-    auto ref = [&](const ir::SnnModel& snn, int T, int t_temp, sim::Decoding dec = sim::Decoding::PRECISE) {
+    auto ref = [&](const ir::SnnModel& snn, int T, int t_temp, sim::Decoding dec = sim::Decoding::PRECISE,
+                   const std::string& coding = "", sim::EtsForm form = sim::EtsForm::EPSILON) {
       sim::ReferenceOptions o;
       o.T = T;
       o.t_temp = t_temp;
       o.decoding = dec;
+      o.coding = coding;
+      o.ets = form;
       return std::make_unique<sim::ReferenceBackend>(snn, o);
     };
 
@@ -311,6 +314,10 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
     bool monotone = true;
     for (size_t i = 1; i < psnr_T.size(); ++i) monotone = monotone && psnr_T[i] >= psnr_T[i - 1] - F.tol_db;
     J["table12_monotone_within_tol"] = monotone;
+    bool monotone_ann = true;
+    for (size_t i = 1; i < t12.size(); ++i)
+      monotone_ann = monotone_ann && t12[i]["psnr_vs_ann_db"].get<double>() >= t12[i - 1]["psnr_vs_ann_db"].get<double>() - F.tol_db;
+    J["table12_vs_ann_monotone_within_tol"] = monotone_ann;
 
     // Fig. 9: T_temp sweep at T = 256 on train views, then the paper's rule.
     auto be256 = ref(snn, 256, 256);
@@ -352,6 +359,23 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
       write_png(img + fmt::format("snn_T256_ets{}_v{}.png", chosen, ev.views[0]), r.images[0]);
     }
     J["table3"] = t3;
+
+    // Beyond the paper: deterministic input coding against Poisson, and the hardware ETS form.
+    json extra = json::array();
+    for (int T : {64, 256}) {
+      auto be = ref(snn, T, T, sim::Decoding::PRECISE, "deterministic");
+      auto j = run_json(render_set(ev, settings, *be, ann, th, fmt::format("deterministic T={}", T), &A.images),
+                        ev.views.size());
+      j["what"] = fmt::format("deterministic coding, T = {}, no ETS", T);
+      extra.push_back(j);
+    }
+    {
+      auto be = ref(snn, 256, chosen, sim::Decoding::PRECISE, "", sim::EtsForm::TAU);
+      auto j = run_json(render_set(ev, settings, *be, ann, th, "ETS tau form", &A.images), ev.views.size());
+      j["what"] = fmt::format("Poisson, T = 256, ETS hardware form (tau = ln 1e4), T_temp = {}", chosen);
+      extra.push_back(j);
+    }
+    J["extra"] = extra;
 
     // Fig. 10: decodings; Fig. 11: no customised normalisation. T = 256, no ETS, first eval view.
     ViewSet one = ev;
@@ -434,7 +458,20 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
       t3["with_ets"]["psnr_db"].get<double>(), t3["with_ets"]["psnr_vs_ann_db"].get<double>(),
       t3["with_ets"]["psnr_db"].get<double>() - A.psnr, fmt_e(t3["with_ets"]["ops"]["ac"].get<double>()),
       kPaper[2].ets256, kPaper[4].ets256);
-    P("PSNR non-decreasing in T within {} dB: **{}**.\n\n", F.tol_db, monotone ? "yes" : "no");
+    P("PSNR against ground truth non-decreasing in T within {} dB: **{}**; PSNR against the ANN's image non-decreasing: "
+      "**{}**. At T = {} the SNN is {:+.2f} dB from the ANN against ground truth.\n\n",
+      F.tol_db, monotone ? "yes" : "no", monotone_ann ? "yes" : "no", t_list.back(), psnr_T.back() - A.psnr);
+    if (!monotone && monotone_ann)
+      P("The SNN converges to the ANN (the PSNR against the ANN image grows with T); against ground truth it can pass "
+        "the ANN's PSNR at an intermediate T because the SNN's residual error is partly uncorrelated with the ANN's own "
+        "error, and then comes back to the ANN's value as T grows.\n\n");
+    {
+      const auto& c = t12[t12.size() > 5 ? 5 : t12.size() - 1];
+      const double ss = std::max(1.0, c["sample_steps"].get<double>());
+      P("Spikes per sample-step at T = {}: {:.1f} input, {:.1f} hidden (input spikes reach the first and the stage-2 "
+        "layer, Eq. 23 counts them).\n\n",
+        c["T"].get<int>(), c["input_spikes"].get<double>() / ss, c["spikes"].get<double>() / ss);
+    }
 
     P("## Fig. 9: T_temp sweep at T = 256 on train views\n\n");
     P("No ETS: PSNR {:.2f} dB, energy ratio {:.3f}.\n\n| T_temp | PSNR (dB) | ΔPSNR vs no ETS | energy ratio | "
@@ -465,6 +502,21 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
     P("\nETS cost on eval views: {:+.3f} dB; ACs {} → {} ({:.1f}% of no-ETS).\n\n",
       wi["psnr_db"].get<double>() - wo["psnr_db"].get<double>(), fmt_e(wo["ops"]["ac"].get<double>()),
       fmt_e(wi["ops"]["ac"].get<double>()), 100 * wi["ops"]["ac"].get<double>() / std::max(1.0, wo["ops"]["ac"].get<double>()));
+
+    P("## Beyond the paper: input coding and the hardware ETS form (eval views)\n\n| run | PSNR (dB) | vs ANN image (dB) | ACs | "
+      "ratio ANN/SNN | samples stopped |\n|---|---|---|---|---|---|\n");
+    for (size_t i = 0; i < t_list.size(); ++i)
+      if (t_list[i] == 64 || t_list[i] == 256)
+        P("| Poisson coding, T = {}, no ETS | {:.2f} | {:.2f} | {} | {:.3f} | – |\n", t_list[i], psnr_T[i],
+          t12[i]["psnr_vs_ann_db"].get<double>(), fmt_e(t12[i]["ops"]["ac"].get<double>()),
+          t12[i]["energy_ratio_paper"].get<double>());
+    for (const auto& j : extra)
+      P("| {} | {:.2f} | {:.2f} | {} | {:.3f} | {} |\n", j["what"].get<std::string>(), j["psnr_db"].get<double>(),
+        j["psnr_vs_ann_db"].get<double>(), fmt_e(j["ops"]["ac"].get<double>()), j["energy_ratio_paper"].get<double>(),
+        j["samples_stopped_ets"].get<uint64_t>());
+    P("| Poisson, T = 256, ETS paper form (ε = 0), T_temp = {} | {:.2f} | {:.2f} | {} | {:.3f} | {} |\n\n", chosen,
+      wi["psnr_db"].get<double>(), wi["psnr_vs_ann_db"].get<double>(), fmt_e(wi["ops"]["ac"].get<double>()),
+      wi["energy_ratio_paper"].get<double>(), wi["samples_stopped_ets"].get<uint64_t>());
 
     if (!t56.empty()) {
       P("## Tables 5/6: other architectures (T = 256, T_temp = {})\n\n", chosen);
