@@ -1,0 +1,108 @@
+// `spikenerf bench rtl`: simulated SNPU cycles per wall second of the Verilator RTL, and in
+// the same run the SystemC cycle model's on the same program, inputs and architecture; the
+// ratio systemc/rtl is the reason the cycle model exists (target >= 10x). Both count the
+// machine cycles of the run (counters.cycles) and both include their own packet load.
+// Options (--set KEY=VALUE): arch=default (a config of arch/configs, within the verilated
+// model), seed=3, width=40 (max layer width of the random program), T=12, rays=8, spr=16.
+#include "arch/src/spec.hpp"
+#include "cli/bench_registry.hpp"
+#include "compiler/isa/random_program.hpp"
+#include "rtl/tb/rtl_backend.hpp"
+#include "sim/common/quantize_inputs.hpp"
+#include "sim/golden/golden_backend.hpp"
+#include "sim/systemc/systemc_backend.hpp"
+#include "workloads/io/atomic_file.hpp"
+#include "workloads/io/error.hpp"
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <map>
+
+namespace spikenerf::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Speed {
+  double cycles_per_s = 0, seconds = 0;
+  uint64_t cycles = 0;
+  int runs = 0;
+};
+
+template <typename F>
+Speed measure(double budget, F run) {
+  Speed s;
+  const auto t0 = Clock::now();
+  do {
+    s.cycles += run();
+    ++s.runs;
+    s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  } while (s.seconds < budget);
+  s.cycles_per_s = static_cast<double>(s.cycles) / s.seconds;
+  return s;
+}
+
+BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the same program", [](const BenchArgs& a) {
+  std::map<std::string, std::string> kv;
+  for (const auto& e : a.extra) {
+    const auto eq = e.find('=');
+    if (eq == std::string::npos) fail("bench rtl: --set '{}': expected KEY=VALUE", e);
+    kv[e.substr(0, eq)] = e.substr(eq + 1);
+  }
+  const auto num = [&](const char* k, int d) { return kv.count(k) ? std::stoi(kv[k]) : d; };
+  const arch::ArchSpec arch = arch::load_arch_named(kv.count("arch") ? kv["arch"] : "default");
+  isa::RandomProgramOptions po;
+  po.max_width = num("width", 40);
+  po.max_T = num("T", 12);
+  po.nets = 1;
+  po.extreme = 0;
+  const isa::Program prog = isa::random_program(static_cast<uint64_t>(num("seed", 3)), po);
+  const sim::FixedBatch fb = sim::quantize_inputs(
+      sim::random_batch(static_cast<uint64_t>(num("seed", 3)), prog, 0, num("rays", 8), num("spr", 16)), prog);
+
+  sim::GoldenBackend golden(prog);
+  const sim::BackendResult gr = golden.run_fixed(fb);
+  rtl::RtlOptions ro;
+  ro.check_arch_hash = false;
+  rtl::RtlBackend rtl(prog, arch, ro);
+  sim::SystemcOptions so;
+  so.check_arch_hash = false;
+  sim::SystemcBackend sc(prog, arch, so);
+  sim::BackendResult rr, sr;
+  const Speed rs = measure(a.seconds, [&] {
+    rr = rtl.run_fixed(fb);
+    return rr.counters.cycles;
+  });
+  const Speed ss = measure(a.seconds, [&] {
+    sr = sc.run_fixed(fb);
+    return sr.counters.cycles;
+  });
+  const bool exact = rr.raw == gr.raw && sr.raw == gr.raw;
+  const double ratio = ss.cycles_per_s / rs.cycles_per_s;
+  fmt::print("program: random seed {}, {} layers, {} inputs; packet {} samples; arch {}\n", num("seed", 3),
+             prog.nets[0].layers.size(), prog.nets[0].consts.n_inputs, fb.n_samples(), arch.name);
+  fmt::print("cycles per run: rtl {} systemc {} ({})\n", rr.counters.cycles, sr.counters.cycles,
+             rr.counters.cycles == sr.counters.cycles ? "equal" : "DIFFERENT");
+  fmt::print("outputs bit-identical to golden: {}\n", exact ? "yes" : "NO");
+  fmt::print("rtl     : {:>12.0f} cycles/s ({} runs, {:.2f} s)\n", rs.cycles_per_s, rs.runs, rs.seconds);
+  fmt::print("systemc : {:>12.0f} cycles/s ({} runs, {:.2f} s)\n", ss.cycles_per_s, ss.runs, ss.seconds);
+  fmt::print("systemc/rtl speed ratio: {:.1f}x (target >= 10x)\n", ratio);
+  if (!a.out_json.empty()) {
+    nlohmann::json j = {{"bench", "rtl"},
+                        {"arch", arch.name},
+                        {"samples", fb.n_samples()},
+                        {"cycles_rtl", rr.counters.cycles},
+                        {"cycles_systemc", sr.counters.cycles},
+                        {"bit_exact_vs_golden", exact},
+                        {"rtl_cycles_per_s", rs.cycles_per_s},
+                        {"systemc_cycles_per_s", ss.cycles_per_s},
+                        {"ratio", ratio}};
+    write_file_atomic(a.out_json, j.dump(2) + "\n");
+  }
+  return 0;
+});
+
+}  // namespace
+}  // namespace spikenerf::cli
