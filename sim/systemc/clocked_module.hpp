@@ -1,7 +1,10 @@
 #pragma once
-// Base of every SNPU module: one SC_METHOD on clk.pos() (static sensitivity, so a module that
-// does not ask otherwise runs every cycle) plus the idle-skipping helpers. A module that knows
-// it has nothing to do for k cycles sleeps until that edge instead of ticking through them.
+// Base of every SNPU module: one SC_METHOD (`clocked`) on clk.pos(). Cycle-stepped, a module
+// runs on every rising edge (static sensitivity). With idle skipping the clock is stopped
+// (ClockGen) and a module always says when it must run next: k cycles later (`sleep_cycles`),
+// or after an event (`sleep_on`) and then on the following cycle. "Cycle n" is then time n ns,
+// evaluated in its first delta cycle, so every module reads what was written in earlier
+// cycles, exactly as on a clock edge.
 #include <systemc>
 
 #include <cstdint>
@@ -13,38 +16,53 @@ class ClockedModule : public sc_core::sc_module {
   sc_core::sc_in<bool> clk{"clk"};
 
  protected:
-  explicit ClockedModule(sc_core::sc_module_name n) : sc_core::sc_module(n) {}
+  ClockedModule(sc_core::sc_module_name n, const bool& skip) : sc_core::sc_module(n), skip_(skip) {}
+  virtual void step() = 0;
 
-  // Returns true when this activation was only the wake-up before an edge (see below); the
-  // caller returns at once and runs again on the edge, in the same delta as every module.
-  bool rearming() {
-    if (!rearm_) return false;
-    rearm_ = false;
-    next_trigger(clk.posedge_event());
-    return true;
-  }
-  // Next activation at the posedge `k` cycles after the current one (k ≥ 1). A timed wake-up
-  // half a cycle early, then the edge: waking exactly on the edge time would race the clock.
-  void sleep_cycles(uint64_t k) {
-    if (k <= 1) {
-      next_trigger(clk.posedge_event());
+  // The SC_METHOD body: derived constructors register it with SC_METHOD(clocked).
+  void clocked() {
+    armed_ = false;
+    if (rearm_) {  // woken by an event: act on the next cycle, like the next clock edge
+      rearm_ = false;
+      armed_ = true;
+      if (skip_) next_trigger(sc_core::sc_time(1, sc_core::SC_NS));
+      else next_trigger(clk.posedge_event());
       return;
     }
-    rearm_ = true;
-    next_trigger(sc_core::sc_time(static_cast<double>(k) - 0.5, sc_core::SC_NS));
+    step();
+    if (skip_ && !armed_) sleep_cycles(1);
   }
-  // Sleep until `e`, then act on the next posedge.
+  void sleep_cycles(uint64_t k) {
+    armed_ = true;
+    if (skip_) next_trigger(sc_core::sc_time(static_cast<double>(k), sc_core::SC_NS));
+    else if (k > 1) next_trigger(sc_core::sc_time(static_cast<double>(k) - 0.5, sc_core::SC_NS)), rearm_ = true;
+    else next_trigger(clk.posedge_event());
+  }
   template <typename E>
   void sleep_on(const E& e) {
+    armed_ = true;
     rearm_ = true;
     next_trigger(e);
   }
+  // Wait for `e` and run at once (not on a cycle): for state resets only.
+  template <typename E>
+  void wait_event(const E& e) {
+    armed_ = true;
+    next_trigger(e);
+  }
+  // Wake `dt` ns from now (a fraction of a cycle): idle-skipping mode only.
+  void sleep_ns(double dt) {
+    armed_ = true;
+    next_trigger(sc_core::sc_time(dt, sc_core::SC_NS));
+  }
+  bool skip() const { return skip_; }
   uint64_t cycle_now() const {
-    return static_cast<uint64_t>(sc_core::sc_time_stamp().to_seconds() * 1e9 + 0.5);
+    return static_cast<uint64_t>(sc_core::sc_time_stamp().to_seconds() * 1e9 + 1e-3);
   }
 
  private:
-  bool rearm_ = false;
+  const bool& skip_;
+  bool rearm_ = false, armed_ = false;
 };
 
 }  // namespace spikenerf::sim::sc

@@ -12,9 +12,9 @@ using isa::Op;
 // bound); this turns that into an error instead of a hang.
 constexpr uint64_t kMaxExecuted = uint64_t{1} << 28;
 
-Controller::Controller(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n), m_(m) {
+Controller::Controller(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n, m.cfg.skip_idle), m_(m) {
   SC_HAS_PROCESS(Controller);
-  SC_METHOD(step);
+  SC_METHOD(clocked);
   sensitive << clk.pos();
   dont_initialize();
 }
@@ -67,7 +67,6 @@ void Controller::finish_layer() {
 }
 
 void Controller::step() {
-  if (rearming()) return;
   const bool skip = m_.cfg.skip_idle;
   switch (state_) {
     case State::IDLE:
@@ -131,7 +130,8 @@ void Controller::issue() {
   pc_o.write(pc_);
   m_.units.controller += 1;
   ++m_.progress;
-  m_.where = fmt::format("pc {} op {} t {}", pc_, isa::to_string(in.op), t_);
+  m_.where_pc = pc_;
+  m_.where_t = t_;
   switch (in.op) {
     case Op::NOP: ++pc_; break;
     case Op::CLR:

@@ -21,7 +21,7 @@ class Controller : public ClockedModule {
 
  private:
   enum class State { IDLE, WAIT_DMA, RUN, WAIT_ENC, WAIT_LAYER, WAIT_ETS, HALTED };
-  void step();
+  void step() override;
   void issue();
   bool layer_done() const;
   void finish_layer();

@@ -4,9 +4,9 @@
 
 namespace spikenerf::sim::sc {
 
-EtsUnit::EtsUnit(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n), m_(m) {
+EtsUnit::EtsUnit(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n, m.cfg.skip_idle), m_(m) {
   SC_HAS_PROCESS(EtsUnit);
-  SC_METHOD(step);
+  SC_METHOD(clocked);
   sensitive << clk.pos();
   dont_initialize();
 }
@@ -38,7 +38,6 @@ void EtsUnit::decide(uint32_t l, uint32_t n) {
 }
 
 void EtsUnit::step() {
-  if (rearming()) return;
   const bool skip = m_.cfg.skip_idle;
   if (!busy_) {
     if (go.read() == seq_) {

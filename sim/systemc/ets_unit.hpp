@@ -14,7 +14,7 @@ class EtsUnit : public ClockedModule {
   EtsUnit(sc_core::sc_module_name n, Snpu& m);
 
  private:
-  void step();
+  void step() override;
   void decide(uint32_t layer, uint32_t neuron);
   Snpu& m_;
   uint32_t seq_ = 0;

@@ -2,15 +2,14 @@
 
 namespace spikenerf::sim::sc {
 
-HostDma::HostDma(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n), m_(m) {
+HostDma::HostDma(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n, m.cfg.skip_idle), m_(m) {
   SC_HAS_PROCESS(HostDma);
-  SC_METHOD(step);
+  SC_METHOD(clocked);
   sensitive << clk.pos();
   dont_initialize();
 }
 
 void HostDma::step() {
-  if (rearming()) return;
   if (run_seq.read() == run_) {
     if (m_.cfg.skip_idle) sleep_on(run_seq.value_changed_event());
     return;

@@ -15,7 +15,7 @@ class HostDma : public ClockedModule {
   HostDma(sc_core::sc_module_name n, Snpu& m);
 
  private:
-  void step();
+  void step() override;
   Snpu& m_;
   uint32_t run_ = 0;
 };

@@ -2,9 +2,9 @@
 
 namespace spikenerf::sim::sc {
 
-InputEncoder::InputEncoder(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n), m_(m) {
+InputEncoder::InputEncoder(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n, m.cfg.skip_idle), m_(m) {
   SC_HAS_PROCESS(InputEncoder);
-  SC_METHOD(step);
+  SC_METHOD(clocked);
   sensitive << clk.pos();
   dont_initialize();
 }
@@ -44,7 +44,6 @@ void InputEncoder::encode_all(uint32_t t) {
 }
 
 void InputEncoder::step() {
-  if (rearming()) return;
   const bool skip = m_.cfg.skip_idle;
   if (!busy_) {
     if (go.read() == seq_) {

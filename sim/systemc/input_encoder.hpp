@@ -13,7 +13,7 @@ class InputEncoder : public ClockedModule {
   InputEncoder(sc_core::sc_module_name n, Snpu& m);
 
  private:
-  void step();
+  void step() override;
   void encode_all(uint32_t t);
   Snpu& m_;
   uint32_t seq_ = 0;

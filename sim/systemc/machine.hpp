@@ -60,7 +60,7 @@ struct Snpu {
   std::vector<std::vector<StepRecord>> core_steps = std::vector<std::vector<StepRecord>>(kMaxCores);
   uint64_t cycles = 0;
   uint64_t progress = 0;  // bumped by every instruction issue and core step (watchdog)
-  std::string where;      // controller state, for the watchdog's message
+  uint32_t where_pc = 0, where_t = 0;  // last issue, for the watchdog's message
   bool halted = false;
   std::string error;  // set by a module when the run cannot continue
   // Output map of the network: (layer, neuron) of σ, r, g, b.

@@ -11,9 +11,9 @@ using isa::LayerKind;
 using isa::SrcKind;
 
 NeuronCore::NeuronCore(sc_core::sc_module_name n, uint32_t index, Snpu& m, SpikeFifo& fifo)
-    : ClockedModule(n), c_(index), m_(m), fifo_(fifo) {
+    : ClockedModule(n, m.cfg.skip_idle), c_(index), m_(m), fifo_(fifo) {
   SC_HAS_PROCESS(NeuronCore);
-  SC_METHOD(step);
+  SC_METHOD(clocked);
   sensitive << clk.pos();
   dont_initialize();
 }
@@ -118,15 +118,20 @@ void NeuronCore::begin_step() {
   else n_spk_ = 0, fired_.clear();
   closed_ = core_step(n_spk_, fired_, m_.cfg.tm);
   m_.units.core[c_] += closed_.T;
+  if (skip()) {
+    // Every core computed its step in this same delta; half a cycle later all T_c are known
+    // and the barrier's opening edge, max_c T_c cycles after this one, follows.
+    m_.core_steps[c_].push_back({closed_});
+    ++m_.progress;
+    state_ = State::SK_MAX;
+    sleep_ns(0.5);
+    return;
+  }
   if (closed_.T <= 1) {  // a core without neurons: finished before the step began
     finish_step();
     return;
   }
   state_ = State::STEP;
-  if (m_.cfg.skip_idle) {
-    sleep_cycles(closed_.T - 1);
-    return;
-  }
   fifo_.reset(m_.cfg.tm.fifo_depth);
   phase_ = Phase::CHUNK;
   k_ = 0, cyc_ = 0, hop_ = 0, cycles_ = 0;
@@ -195,7 +200,6 @@ bool NeuronCore::tick_cycle() {
 }
 
 void NeuronCore::step() {
-  if (rearming()) return;
   const bool skip = m_.cfg.skip_idle;
   if (disabled_) {  // woken by a new run, before its first command: earlier ones are not ours
     disabled_ = false;
@@ -204,7 +208,7 @@ void NeuronCore::step() {
   }
   if (c_ >= m_.cfg.tm.cores) {  // not present in this architecture
     disabled_ = true;
-    next_trigger(run_seq.value_changed_event());
+    wait_event(run_seq.value_changed_event());
     return;
   }
   switch (state_) {
@@ -225,12 +229,28 @@ void NeuronCore::step() {
       return;
     }
     case State::STEP:
-      if (skip) {
-        finish_step();  // woken on the edge that starts the last cycle
-      } else if (tick_cycle()) {
-        finish_step();
+      if (tick_cycle()) finish_step();
+      return;
+    case State::SK_MAX: {
+      uint64_t T = 0;
+      for (uint32_t c = 0; c < m_.cfg.tm.cores; ++c) T = std::max(T, m_.core_steps[c][i_].step.T);
+      if (i_ + 1 < samples_.size()) {
+        state_ = State::SK_NEXT;
+        sleep_ns(static_cast<double>(T) - 0.5);
+      } else {  // the last step: announce it on the edge that starts its last cycle
+        state_ = State::SK_FIN;
+        sleep_ns(static_cast<double>(T) - 1.5);
       }
-      if (state_ == State::BARRIER && skip) sleep_on(fin_any());
+      return;
+    }
+    case State::SK_NEXT:
+      ++i_;
+      begin_step();
+      return;
+    case State::SK_FIN:
+      fin.write(fin_value_);
+      state_ = State::IDLE;
+      sleep_on(go.value_changed_event());
       return;
     case State::BARRIER:
       if (!barrier_open()) {

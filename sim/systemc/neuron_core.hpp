@@ -21,9 +21,10 @@ class NeuronCore : public ClockedModule {
   NeuronCore(sc_core::sc_module_name n, uint32_t index, Snpu& m, SpikeFifo& fifo);
 
  private:
-  enum class State { IDLE, STEP, BARRIER };
+  // STEP/BARRIER: cycle-stepped. SK_MAX/SK_NEXT/SK_FIN: idle skipping (see step()).
+  enum class State { IDLE, STEP, BARRIER, SK_MAX, SK_NEXT, SK_FIN };
   enum class Phase { CHUNK, TAIL };
-  void step();
+  void step() override;
   void begin_step();
   void compute(size_t p);  // the functional layer step of sample p on this core's neurons
   bool tick_cycle();       // cycle-stepped mode: one cycle; true when it is the last one

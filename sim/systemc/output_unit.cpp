@@ -2,15 +2,14 @@
 
 namespace spikenerf::sim::sc {
 
-OutputUnit::OutputUnit(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n), m_(m) {
+OutputUnit::OutputUnit(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n, m.cfg.skip_idle), m_(m) {
   SC_HAS_PROCESS(OutputUnit);
-  SC_METHOD(step);
+  SC_METHOD(clocked);
   sensitive << clk.pos();
   dont_initialize();
 }
 
 void OutputUnit::step() {
-  if (rearming()) return;
   if (halt.read() == run_) {
     if (m_.cfg.skip_idle) sleep_on(halt.value_changed_event());
     return;

@@ -12,7 +12,7 @@ class OutputUnit : public ClockedModule {
   OutputUnit(sc_core::sc_module_name n, Snpu& m);
 
  private:
-  void step();
+  void step() override;
   Snpu& m_;
   uint32_t run_ = 0;
 };

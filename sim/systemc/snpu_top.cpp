@@ -6,6 +6,8 @@
 namespace spikenerf::sim::sc {
 
 SnpuTop::SnpuTop(sc_core::sc_module_name n, const std::string& vcd_path) : sc_core::sc_module(n) {
+  clock.run_seq(run_seq);
+  clock.clk(clk);
   ctrl.clk(clk);
   ctrl.run_seq(run_seq);
   ctrl.dma_done(dma_done);

@@ -1,9 +1,10 @@
 #pragma once
-// The SNPU: one sc_clock (1 ns = one cycle), the controller, host DMA, input encoder,
+// The SNPU: one clock (ClockGen, 1 ns = one cycle), the controller, host DMA, input encoder,
 // kMaxCores neuron cores with their spike FIFOs, the router, the ETS unit and the output unit,
 // bound port to signal by name. SystemC 2.3 elaborates once per process, so the top is built
 // once (snpu_top()) and every run re-arms it: the backend writes the run's configuration and
 // a new `run_seq`, calls sc_start(), and the output unit calls sc_pause() after HALT.
+#include "sim/systemc/clock_gen.hpp"
 #include "sim/systemc/controller.hpp"
 #include "sim/systemc/ets_unit.hpp"
 #include "sim/systemc/host_dma.hpp"
@@ -27,7 +28,7 @@ class SnpuTop : public sc_core::sc_module {
   ~SnpuTop() override;
 
   Snpu m;
-  sc_core::sc_clock clk{"clk", 1, sc_core::SC_NS};
+  sc_core::sc_signal<bool> clk{"clk"};
   sc_core::sc_signal<uint32_t> run_seq{"run_seq"}, dma_done{"dma_done"};
   sc_core::sc_signal<uint32_t> enc_go{"enc_go"}, enc_done{"enc_done"}, layer_go{"layer_go"};
   sc_core::sc_signal<uint32_t> ets_go{"ets_go"}, ets_done{"ets_done"}, halt{"halt"};
@@ -35,6 +36,7 @@ class SnpuTop : public sc_core::sc_module {
   sc_core::sc_vector<sc_core::sc_signal<uint64_t>> fin{"fin", kMaxCores};
   std::vector<SpikeFifo> fifos = std::vector<SpikeFifo>(kMaxCores);
 
+  ClockGen clock{"clock", m.cfg.skip_idle};
   Controller ctrl{"ctrl", m};
   HostDma dma{"dma", m};
   InputEncoder enc{"enc", m};

@@ -77,7 +77,7 @@ BackendResult SystemcBackend::run_fixed(const FixedBatch& b) {
   while (!m.halted) {
     const uint64_t before = m.progress;
     sc_core::sc_start(sc_core::sc_time(double(1 << 24), sc_core::SC_NS));
-    if (!m.halted && m.progress == before) fail("systemc: no progress for 2^24 cycles at {}", m.where);
+    if (!m.halted && m.progress == before) fail("systemc: no progress for 2^24 cycles at pc {} (t {})", m.where_pc, m.where_t);
   }
   if (!m.error.empty()) fail("{}", m.error);
 
