@@ -38,10 +38,9 @@ struct ReferenceOptions {
   int T = 0;               // 0: the model's T
   int t_temp = 0;          // 0: the model's T_temp (capped at T); = T means no ETS
   std::string coding;      // empty: the model's; "poisson" or "deterministic"
-  bool per_step = false;   // also count spikes per layer and step (ReferenceStats)
 };
 
-// Extra detail beyond sim::Counters.
+// Extra detail beyond sim::Counters (spikes per layer and step), filled by simulate(batch, &stats).
 struct ReferenceStats {
   std::vector<std::vector<uint64_t>> spikes_per_layer_step;  // [layer][t − 1]; inputs are not a layer
   std::vector<uint64_t> input_spikes_per_step;               // [t − 1]

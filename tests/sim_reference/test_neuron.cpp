@@ -218,3 +218,19 @@ TEST(Decoding, RateAndMembraneAreNotTheAnnValue) {
     EXPECT_NEAR(val(sim::Decoding::RATE), std::min(b, 1.0), 0.011);
   }
 }
+
+TEST(IfNeuron, SpikesPerLayerAndStep) {
+  // Input 0.25 (deterministic) fires at t = 4, 8, ...; weight 1 makes the IF neuron fire at the same steps.
+  sim::ReferenceBackend be(model_of(one_neuron(1.0, 0.0), 32, 32, "deterministic"));
+  sim::ReferenceStats st;
+  const auto r = be.simulate(batch_of(1, {0.25f}, {}), &st);
+  ASSERT_EQ(st.spikes_per_layer_step.size(), 2u);
+  ASSERT_EQ(st.spikes_per_layer_step[0].size(), 32u);
+  for (int t = 1; t <= 32; ++t) {
+    EXPECT_EQ(st.input_spikes_per_step[t - 1], t % 4 == 0 ? 1u : 0u) << t;
+    EXPECT_EQ(st.spikes_per_layer_step[0][t - 1], t % 4 == 0 ? 1u : 0u) << t;
+    EXPECT_EQ(st.spikes_per_layer_step[1][t - 1], 0u);  // OUT layers do not spike
+  }
+  EXPECT_EQ(r.counters.spikes_per_layer[0], 8u);
+  EXPECT_EQ(st.ets_stop, std::vector<uint8_t>{0});
+}
