@@ -31,7 +31,8 @@
 #include "rtl/tb/rtl_backend.hpp"
 #define SPIKENERF_HAVE_RTL 1
 #endif
-#if __has_include("sim/common/energy_arch.hpp")
+#if __has_include("sim/common/energy_arch.hpp") && __has_include("arch/src/spec.hpp")
+#include "arch/src/spec.hpp"
 #include "sim/common/energy_arch.hpp"
 #define SPIKENERF_HAVE_ENERGY_ARCH 1
 #endif
@@ -86,7 +87,7 @@ using AnnBackendT = sim::AnnBackend;
 #endif
 
 struct Flags {
-  std::string backend = "ann", model, program, arch, ann, data, split = "test", views, crop, out, report;
+  std::string backend = "ann", model, program, arch, ann_arch = "ann_baseline", ann, data, split = "test", views, crop, out, report;
   int downscale = 1, threads = 2, packet_rays = 64;
   std::optional<int> T, t_temp;
   std::optional<std::string> coding;
@@ -228,6 +229,7 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
   sub.add_option("--model", f->model, "the ANN (backend ann) or SNN (backend reference) model file");
   sub.add_option("--program", f->program, "a compiled program (golden, systemc, rtl)");
   sub.add_option("--arch", f->arch, "architecture spec (systemc, rtl): a file or a name in arch/configs");
+  sub.add_option("--ann-arch", f->ann_arch, "the ANN accelerator spec for energy_j.ann_arch")->capture_default_str();
   sub.add_option("--ann", f->ann, "the source ANN model: occupancy grid and the psnr_vs_ann_db baseline (SNN backends)");
   sub.add_option("--data", f->data, "dataset folder (nerf_synthetic layout)")->required();
   sub.add_option("--split", f->split, "train|val|test")->check(CLI::IsMember({"train", "val", "test"}))->capture_default_str();
@@ -455,6 +457,24 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
       json util = json::object();
       for (const auto& [unit, busy] : c.busy) util[unit] = c.cycles ? static_cast<double>(busy) / c.cycles : 0.0;
       j["utilization"] = util;
+    }
+    if (is_prog && !F.arch.empty()) {
+#ifdef SPIKENERF_HAVE_ENERGY_ARCH
+      sim::ArchRunShape shape;
+      shape.rays = st.rays;
+      shape.frame_rays = static_cast<uint64_t>(ds.width()) * ds.height();
+      shape.samples_per_net = {st.evaluated_net[0], st.evaluated_net[1]};
+      const json a = sim::arch_report(c, *prog, arch::load_arch_named(F.arch), arch::load_arch_named(F.ann_arch), shape);
+      for (const auto& [k, v] : a.items()) {
+        if (k == "energy_j") {
+          for (const auto& [ek, ev] : v.items())
+            if (ek == "ratio_ann_over_snn") j["energy_ratio_arch"] = ev;
+            else j["energy_j"][ek] = ev;
+        } else {
+          j[k] = v;
+        }
+      }
+#endif
     }
     if (F.compare_golden) {
       j["bit_exact_vs_golden"] = st.mismatches == 0;

@@ -186,15 +186,20 @@ def plot_t_temp(records, out, written):
 
 
 def stacked(records, out, written, field, name, title):
-    recs = [r for r in records if isinstance(get(r, field), dict) and get(r, field)]
+    def parts(r):
+        v = get(r, field)
+        if isinstance(v, list):
+            return {"layer %d" % i: x for i, x in enumerate(v)}
+        return v if isinstance(v, dict) else None
+    recs = [r for r in records if parts(r)]
     if not recs:
         return
     recs = recs[:24]
-    comps = sorted({k for r in recs for k, v in get(r, field).items() if isinstance(v, (int, float))})
+    comps = sorted({k for r in recs for k, v in parts(r).items() if isinstance(v, (int, float))})
     fig, ax = plt.subplots(figsize=(max(6, 0.45 * len(recs) + 2), 4.5))
     bottom = [0.0] * len(recs)
     for i, c in enumerate(comps):
-        vals = [float(get(r, field).get(c, 0) or 0) for r in recs]
+        vals = [float(parts(r).get(c, 0) or 0) for r in recs]
         ax.bar(range(len(recs)), vals, bottom=bottom, label=c, color="C%d" % (i % 10))
         bottom = [b + v for b, v in zip(bottom, vals)]
     ax.set_xticks(range(len(recs)))
@@ -269,8 +274,8 @@ def main():
     plot_pareto(records, a.out, written, "energy_j.snn_arch", "pareto_energy_arch.png", "PSNR against energy (arch model)")
     plot_latency(records, a.out, written)
     plot_t_temp(records, a.out, written)
-    stacked(records, a.out, written, "energy_breakdown.per_component", "energy_per_component.png", "SNN energy per component (arch model)")
-    stacked(records, a.out, written, "energy_breakdown.per_layer", "energy_per_layer.png", "SNN energy per layer (arch model)")
+    stacked(records, a.out, written, "energy_j.snn_arch.per_component", "energy_per_component.png", "SNN energy per component (arch model)")
+    stacked(records, a.out, written, "energy_j.snn_arch.per_layer", "energy_per_layer.png", "SNN energy per layer (arch model)")
     plot_snn_vs_ann(records, a.out, written)
     plot_fidelity(ladder, a.out, written)
     for w in written:
