@@ -20,9 +20,22 @@ using spikenerf::dataset::Camera;
 
 namespace {
 
+// Folders this process made under the temp dir, removed when the suite ends.
+std::vector<std::string>& made() {
+  static std::vector<std::string> m;
+  return m;
+}
+struct Cleanup : ::testing::Environment {
+  void TearDown() override {
+    for (const auto& d : made()) fs::remove_all(d);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const cleanup = ::testing::AddGlobalTestEnvironment(new Cleanup);
+
 std::string temp_dir(const std::string& tag) {
   const auto p = fs::temp_directory_path() / fmt::format("spikenerf_test_{}_{}", tag, ::getpid());
   fs::remove_all(p);
+  made().push_back(p.string());
   return p.string();
 }
 
@@ -209,9 +222,10 @@ TEST(Dataset, GenerationIsByteIdentical) {
   for (const char* f : {"transforms_train.json", "transforms_test.json", "train/r_0.png", "train/r_1.png", "val/r_0.png", "test/r_0.png"})
     EXPECT_EQ(read_file(d1 + "/" + f), read_file(d2 + "/" + f)) << f;
   spec.seed = 12;
-  dataset::write_dataset(*scenes::make_scene("fog"), d2, spec);  // replaces the old dataset
+  dataset::write_dataset(*scenes::make_scene("fog"), d2 + "/", spec);  // replaces the old dataset
   EXPECT_NE(read_file(d1 + "/train/r_0.png"), read_file(d2 + "/train/r_0.png"));
   EXPECT_EQ(temp_files(fs::path(d2).parent_path().string()), 0);
+  EXPECT_FALSE(fs::exists(d2 + "/.tmp." + std::to_string(::getpid())));
 }
 
 TEST(Dataset, WriterRefusesToReplaceAFolderThatIsNotADataset) {

@@ -63,7 +63,8 @@ void write_dataset(const scenes::Scene& scene, const std::string& dir, const Dat
     fail("{}: view counts must be >= 0 (train {}, val {}, test {})", dir, spec.n_train, spec.n_val, spec.n_test);
   if (dir.empty()) fail("write_dataset: empty output folder");
   check_replaceable(dir);
-  const fs::path target = fs::absolute(fs::path(dir)).lexically_normal();
+  fs::path target = fs::absolute(fs::path(dir)).lexically_normal();
+  if (target.filename().empty()) target = target.parent_path();  // "out/" names the folder "out"
   const fs::path parent = target.parent_path();
   make_dirs(parent.string());
   const std::string tmp = fmt::format("{}.tmp.{}", target.string(), ::getpid());
