@@ -8,6 +8,7 @@
 #include "rtl/tb/unit_benches.hpp"
 #include "sim/golden/golden_backend.hpp"
 #include "tests/rtl/rtl_cases.hpp"
+#include "sim/systemc/systemc_backend.hpp"
 #include "tests/sim_golden/tiny_programs.hpp"
 
 #include <gtest/gtest.h>
@@ -346,6 +347,37 @@ TEST(RtlMachine, FifoBackPressureAndManyCores) {
   expect_same_as_golden(p, b, a);
   rtl::RtlBackend r(p, a, no_hash());
   EXPECT_GT(r.run_fixed(b).counters.stalls.at("fifo_full"), 0u);
+}
+
+// docs/architecture.md, "RTL and the cycle model": a batch above the packet memory runs as
+// several hardware packets; outputs stay bit-identical and the extra cycles are exactly the
+// re-issued instructions of the extra packets.
+TEST(RtlMachine, BatchLargerThanThePacketMemoryIsBoundedBySplitIssueCycles) {
+  const int max_p = rtl::rtl_limits().max_samples;
+  TinyLayer h{isa::LayerKind::IF, 2, 3, {inputs(0, 1)}, {5, -3}, {2, 1}};
+  TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 2)}, {1, 2, 3, 4, 5, 6, 7, 8}, {0, 1, 2, 3}};
+  const isa::Program p = tiny_program(1, {h, o}, 2, 2, 1, 1, 0, isa::Coding::POISSON);
+  const int rays = max_p + 3;  // one sample per ray: two packets
+  std::vector<num::Rate> in;
+  std::vector<num::Delta> d;
+  for (int i = 0; i < rays; ++i) {
+    in.push_back(static_cast<num::Rate>((i * 7919) % 2000000000));
+    d.push_back(1);
+  }
+  const sim::FixedBatch b = fixed_batch(rays, 1, 1, in, d);
+  sim::GoldenBackend g(p);
+  const sim::BackendResult gr = g.run_fixed(b);
+  rtl::RtlBackend r(p, small_arch(), no_hash());
+  const sim::BackendResult rr = r.run_fixed(b);
+  sim::SystemcOptions so;
+  so.check_arch_hash = false;
+  sim::SystemcBackend sc(p, small_arch(), so);
+  const sim::BackendResult sr = sc.run_fixed(b);
+  EXPECT_EQ(rr.raw, gr.raw);
+  EXPECT_EQ(diff_functional_counters(gr.counters, rr.counters), "");
+  const uint64_t issue = sr.counters.busy.at("controller");
+  EXPECT_EQ(rr.counters.busy.at("controller"), 2 * issue);
+  EXPECT_EQ(rr.counters.cycles, sr.counters.cycles + issue);
 }
 
 }  // namespace
