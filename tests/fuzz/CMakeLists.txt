@@ -22,12 +22,14 @@ foreach(folder workloads arch compiler sim reports)
     endif()
   endforeach()
 endforeach()
-# Executables elsewhere in this build link the instrumented units, so they need the runtimes.
+# Executables elsewhere in this build link the instrumented units, so they get the same
+# sanitizers: the test suites built here are an ASan+UBSan (clang) build of them as well.
 foreach(dir cli tests)
   get_property(exes DIRECTORY ${SPIKENERF_SOURCE_DIR}/${dir} PROPERTY BUILDSYSTEM_TARGETS)
   foreach(e ${exes})
     get_target_property(type ${e} TYPE)
     if(type STREQUAL "EXECUTABLE")
+      target_compile_options(${e} PRIVATE ${SPIKENERF_FUZZ_SAN})
       target_link_options(${e} PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
     endif()
   endforeach()
@@ -52,7 +54,7 @@ function(spikenerf_fuzz name)
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus_${name})
   file(MAKE_DIRECTORY ${work})
   add_test(NAME fuzz_${name}
-    COMMAND fuzz_${name} -max_total_time=${SPIKENERF_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+    COMMAND fuzz_${name} -max_total_time=${SPIKENERF_FUZZ_SECONDS} -timeout=60 -rss_limit_mb=2048
             -max_len=65536 ${dict} -artifact_prefix=${CMAKE_CURRENT_BINARY_DIR}/crash_${name}-
             ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   set_tests_properties(fuzz_${name} PROPERTIES LABELS fuzz TIMEOUT 600)
@@ -62,3 +64,4 @@ spikenerf_fuzz(safetensors LINKS spikenerf::workloads_io)
 spikenerf_fuzz(program LINKS spikenerf::compiler_isa spikenerf::sim_golden)
 spikenerf_fuzz(arch LINKS spikenerf::arch_src)
 spikenerf_fuzz(dataset LINKS spikenerf::workloads_dataset)
+spikenerf_fuzz(onnx LINKS spikenerf::compiler_frontends)

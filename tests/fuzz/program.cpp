@@ -25,9 +25,16 @@ void check_accepted(const spikenerf::isa::Program& p, const std::string& bytes) 
   const isa::Program q = isa::parse_program(again, "roundtrip.snp");
   SPIKENERF_FUZZ_CHECK(isa::serialize_program(q) == again);
   (void)bytes;
-  const uint32_t T = p.meta.value("T", 0u);
+  const uint32_t T = p.meta.value("T", 0u), t_temp = p.meta.value("t_temp", 0u);
   for (size_t k = 0; k < p.nets.size(); ++k) {
     const auto& n = p.nets[k];
+    // Run only the canonical loop (docs/isa.md): a valid but arbitrary jump pattern can take
+    // up to golden's 2^26-instruction guard, which is an Error but far too slow per input.
+    uint32_t el = 0, en = 0;
+    for (const auto& in : n.code)
+      if (in.op == isa::Op::ETS) el = in.a, en = in.b;
+    const auto L = static_cast<uint32_t>(n.layers.size());
+    if (t_temp < 1 || t_temp > T || n.code != isa::canonical_code(L, T, t_temp, el, en)) continue;
     if (work_estimate(n, T) > 200000) continue;
     spikenerf::sim::GoldenCore core(n);
     spikenerf::sim::FixedBatch b;

@@ -421,3 +421,40 @@ TEST(HardCases, C11_CountersDoNotOverflowOverA4kFrame) {
   c.add(d);
   EXPECT_EQ(c.ac, (uint64_t{1} << 63) + 5);  // adds in 64 bits
 }
+
+#ifdef SPIKENERF_ROBUST_SYSTEMC
+// A stall in the middle of a ray: on the small architecture (one core, an 8-deep spike FIFO)
+// a wide spiking layer back-pressures the pipeline mid-packet. The stalled packet's results
+// equal golden's, and the packet after it equals a fresh run: stalls leave no state behind.
+TEST(HardCases, C11_StallMidRayLeavesNoState) {
+  robust::Layer l0{LayerKind::IF, 24, 2, {inputs(0, 8)}, {}, std::vector<int32_t>(24, 3)};
+  for (int j = 0; j < 8 * 24; ++j) l0.W.push_back(static_cast<int16_t>(1 + j % 5));
+  robust::Layer l1{LayerKind::IF, 24, 3, {from(0, 0, 24)}, std::vector<int16_t>(24 * 24, 2), std::vector<int32_t>(24, 1)};
+  robust::Layer out = counter_out(from(1, 0, 4));
+  robust::NetOptions o;
+  o.T = 10;
+  o.t_temp = 5;
+  o.tau = 1000;
+  o.sigma_layer = o.rgb_layer = 2;
+  o.rgb_neuron = 1;
+  isa::Program p = robust::program(8, {l0, l1, out}, o);
+  const arch::ArchSpec a = arch::load_arch_named("small");
+  p.arch_hash = arch::arch_hash(a);
+  const sim::FixedBatch pa = sim::quantize_inputs(make_batch(4, 6, 8, edge_inputs(4 * 6 * 8), 0.05f, 10), p);
+  const sim::FixedBatch pb = sim::quantize_inputs(make_batch(2, 3, 8, edge_inputs(2 * 3 * 8), 0.01f, 900), p);
+  sim::SystemcBackend sc(p, a);
+  const sim::BackendResult ra = sc.run_fixed(pa);
+  uint64_t stalls = 0;
+  for (const auto& [cause, n] : ra.counters.stalls) stalls += n;
+  EXPECT_GT(stalls, 0u) << "the small architecture should stall on this packet";
+  sim::GoldenBackend g(p);
+  EXPECT_EQ(ra.raw, g.run_fixed(pa).raw);
+  const sim::BackendResult rb = sc.run_fixed(pb);
+  sim::SystemcBackend fresh(p, a);
+  const sim::BackendResult fb = fresh.run_fixed(pb);
+  EXPECT_EQ(rb.raw, fb.raw);
+  EXPECT_EQ(rb.t_actual, fb.t_actual);
+  EXPECT_EQ(rb.counters.cycles, fb.counters.cycles);
+  EXPECT_EQ(rb.counters.stalls, fb.counters.stalls);
+}
+#endif
