@@ -25,8 +25,8 @@ train::TrainSpec tiny_spec() {
   s.iters = 300;
   s.batch_rays = 1024;
   s.n_coarse = 32;
-  s.lr = 5e-3f;
-  s.lr_final = 1e-3f;
+  s.lr = 1e-2f;  // a 9k-MAC net tolerates a high rate; 300 steps at 5e-4 would not get far
+  s.lr_final = 2e-3f;
   s.threads = 2;
   s.eval_views = 8;
   s.progress = false;
@@ -62,7 +62,7 @@ TEST(TrainTiny, ResumeContinuesFromCheckpoint) {
   dataset::DatasetSpec ds;
   ds.res = 16;
   ds.n_train = 10;
-  ds.n_val = 0;
+  ds.n_val = 1;  // the loader rejects an empty split
   ds.n_test = 0;
   dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
   const auto data = train::load_train_data(dir, 1, false);
@@ -71,6 +71,7 @@ TEST(TrainTiny, ResumeContinuesFromCheckpoint) {
   s.batch_rays = 128;
   s.grid_warmup = 10;
   s.threads = 1;
+  s.eval_views = 0;
   const auto full = train::train(data, s);
   s.checkpoint = tmpdir() + "/ck.safetensors";
   s.checkpoint_every = 20;

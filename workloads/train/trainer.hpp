@@ -32,7 +32,7 @@ struct TrainSpec {
   bool use_grid = true;
   int grid_res = 64;
   float aabb = 1.5f;        // the grid covers [-aabb, aabb]³
-  int grid_warmup = 256;    // iterations with every cell occupied
+  int grid_warmup = 64;     // iterations with every cell occupied
   int grid_every = 16;      // refresh a chunk of cells this often
   int grid_chunks = 16;     // a full refresh takes this many updates
   float grid_decay = 0.7f;
