@@ -18,6 +18,8 @@ Map::Map(const YAML::Node& node, std::string file, std::string path)
     : node_(node), file_(std::move(file)), path_(std::move(path)) {
   if (!node_.IsMap()) fail("{}: {}: expected a map", file_, path_.empty() ? "<root>" : path_);
   for (const auto& kv : node_) {
+    // A non-scalar key ({a: 1}: x) would make as<std::string> throw YAML::BadConversion.
+    if (!kv.first.IsScalar()) fail("{}: {}: a key must be a plain string", file_, path_.empty() ? "<root>" : path_);
     const std::string k = kv.first.as<std::string>();
     if (!is_snake(k)) fail("{}: {}: key '{}' is not snake_case", file_, this->path(k), k);
   }

@@ -195,6 +195,15 @@ TEST(FuzzRegression, SafetensorsTimeoutReportIsRejectedQuickly) {
   EXPECT_NE(error_of([&] { st::parse(b, "timeout.st"); }).find("runs past the end"), std::string::npos);
 }
 
+// fuzz_arch: a map used as a key made yaml-cpp's as<std::string> throw YAML::BadConversion out
+// of parse_arch (fixed in arch/src/schema.cpp, Map's constructor).
+TEST(FuzzRegression, ArchNonScalarKeyIsAnError) {
+  const std::string crash("{, !bit_et{nac_nome2:0ko  \xf8GHz: x, km}}");
+  EXPECT_NE(error_of([&] { arch::parse_arch(crash, "crash.yaml"); }).find("crash.yaml"), std::string::npos);
+  const std::string m = error_of([] { arch::parse_arch("{a: 1}: x\n", "k.yaml"); });
+  EXPECT_NE(m.find("a key must be a plain string"), std::string::npos) << m;
+}
+
 // ---- program file (.snp) ----
 
 namespace {
