@@ -99,7 +99,7 @@ class AnnBackend : public sim::Backend {
 
 struct Flags {
   std::string scene, model, data, out, views_eval = "0-1", views_train = "0-1", crop, lambda = "max",
-                                       coding = "poisson", cases, t_list = "8,16,32,64,128,256,512,1024";
+                                       coding = "poisson", cases, eval_split = "test", t_list = "8,16,32,64,128,256,512,1024";
   int downscale = 1, threads = 2, calib_rays = 512;
   uint32_t seed = 0;
   double tol_db = 0.05;
@@ -225,7 +225,8 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
   sub.add_option("--data", f->data, "the dataset folder (train split for calibration and Fig. 9, test split for evaluation)")
       ->required();
   sub.add_option("--out", f->out, "report folder (report.md, report.json, img/)")->required();
-  sub.add_option("--views-eval", f->views_eval, "test-split views to evaluate")->capture_default_str();
+  sub.add_option("--views-eval", f->views_eval, "views of the evaluation split")->capture_default_str();
+  sub.add_option("--eval-split", f->eval_split, "evaluation split: test (paper) or val")->capture_default_str();
   sub.add_option("--views-train", f->views_train, "train-split views for the T_temp sweep")->capture_default_str();
   sub.add_option("--crop", f->crop, "X,Y,W,H pixel window of every view (default: whole frame)");
   sub.add_option("--downscale", f->downscale, "dataset downscale")->capture_default_str();
@@ -241,7 +242,7 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
     const auto& F = *f;
     const auto wall0 = std::chrono::steady_clock::now();
     const auto ann = nerf::load_model(F.model);
-    const auto test = dataset::load_dataset(F.data, "test", F.downscale);
+    const auto test = dataset::load_dataset(F.data, F.eval_split, F.downscale);
     const auto train = dataset::load_dataset(F.data, "train", F.downscale);
     const render::Crop crop = render::parse_crop(F.crop);
     ViewSet ev{&test, render::parse_views(F.views_eval, static_cast<int>(test.size())), crop};
@@ -277,7 +278,7 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
     J["scene"] = F.scene;
     J["model"] = F.model;
     J["data"] = F.data;
-    J["setup"] = {{"views_eval", ev.views}, {"views_train", tr.views}, {"crop", F.crop.empty() ? "full" : F.crop},
+    J["setup"] = {{"eval_split", F.eval_split}, {"views_eval", ev.views}, {"views_train", tr.views}, {"crop", F.crop.empty() ? "full" : F.crop},
                   {"downscale", F.downscale}, {"width", test.width()}, {"height", test.height()},
                   {"lambda", F.lambda}, {"coding", F.coding}, {"seed", F.seed}, {"preset", ann.preset},
                   {"n_coarse", ann.n_coarse}, {"n_fine", ann.n_fine}, {"occupancy_grid", ann.grid.has_value()},
@@ -433,11 +434,11 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
       "in {:.0f} s on this machine.\n\n",
       F.scene, F.model, F.data, F.out, F.views_eval, F.views_train, F.crop.empty() ? "" : " --crop " + F.crop,
       F.downscale > 1 ? fmt::format(" --downscale {}", F.downscale) : "", J["wall_s"].get<double>());
-    P("Setup: model preset `{}`, N_c = {}, N_f = {}, occupancy grid {}; test views {} and train views {}, each a "
+    P("Setup: model preset `{}`, N_c = {}, N_f = {}, occupancy grid {}; {} views {} and train views {}, each a "
       "{}×{} window at ({}, {}) of {}×{} frames; λ by `{}`; {} input coding (seed {}); float64 reference backend. "
       "The paper renders full 400×400 frames of 200 test views with N_c = 64, N_f = 128, so absolute AC/energy "
       "numbers are per rendered window here and per full image in the paper; the ratios compare directly.\n\n",
-      ann.preset, ann.n_coarse, ann.n_fine, ann.grid ? "on (from the ANN)" : "off", fmt::join(ev.views, ","),
+      ann.preset, ann.n_coarse, ann.n_fine, ann.grid ? "on (from the ANN)" : "off", F.eval_split, fmt::join(ev.views, ","),
       fmt::join(tr.views, ","), c0.w, c0.h, c0.x, c0.y, test.width(), test.height(), F.lambda, F.coding, F.seed);
 
     P("## Tables 1/2: PSNR against T (no ETS)\n\n");
