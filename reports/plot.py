@@ -29,6 +29,14 @@ def get(r, path, default=None):
     return cur
 
 
+def getn(r, path):
+    """A number at path; an object with "total" (the arch energy breakdown) gives its total."""
+    v = get(r, path)
+    if isinstance(v, dict):
+        v = v.get("total")
+    return v if isinstance(v, (int, float)) else None
+
+
 def label(r):
     p = r.get("point") or {}
     parts = [r.get("scene", "?"), r.get("backend", "?")]
@@ -111,7 +119,7 @@ def plot_pareto(records, out, written, key, name, title):
     for r in records:
         if r.get("backend") not in SNN:
             continue
-        e, p = get(r, key), r.get("psnr_db")
+        e, p = getn(r, key), r.get("psnr_db")
         if e is None or p is None or e <= 0:
             continue
         p2 = r.get("point") or {}
@@ -127,8 +135,8 @@ def plot_pareto(records, out, written, key, name, title):
         ax.annotate(l, (e, p), fontsize=6, xytext=(3, -8), textcoords="offset points")
     ann_key = key.replace("snn_", "ann_")
     for r in records:
-        if r.get("backend") == "ann" and get(r, ann_key) is not None:
-            ax.scatter([get(r, ann_key)], [r.get("psnr_db")], marker="*", s=120, color="k", label="ANN (%s)" % r.get("scene"))
+        if r.get("backend") == "ann" and getn(r, ann_key) is not None:
+            ax.scatter([getn(r, ann_key)], [r.get("psnr_db")], marker="*", s=120, color="k", label="ANN (%s)" % r.get("scene"))
     ax.set_xscale("log")
     ax.set_xlabel("energy per render [J] (%s)" % key)
     ax.set_ylabel("PSNR vs ground truth [dB]")
