@@ -297,7 +297,11 @@ module snpu_core #(
       sfifo_d  = '0;
       sdrain_d = '0;
       fired_d  = '0;
-      st_d     = (m_i != 16'd0) ? CsChunk : CsIdle;
+      if (m_i != 16'd0) begin
+        st_d = CsChunk;
+      end else begin
+        st_d = CsIdle;
+      end
     end
   end
 

@@ -72,7 +72,7 @@ module snpu_spike_fifo #(
 
 `ifndef SYNTHESIS
   // The core pushes only what fits (the fifo_full stall of the cycle model).
-  always_ff @(posedge clk_i) begin
+  always @(posedge clk_i) begin
     if (push_i && !fits_o) $error("snpu_spike_fifo: push that does not fit");
   end
 `endif
