@@ -15,6 +15,12 @@ option(SPIKENERF_NATIVE "Build with -march=native" ON)
 option(SPIKENERF_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra)
+# GCC 12's avx512fintrin.h initialises `__m512d __Y = __Y;` on purpose (an undefined vector);
+# with Eigen's AVX-512 kernels inlined, -Wmaybe-uninitialized reports that idiom at every use
+# (GCC PR 105593, fixed in GCC 13). It is a false positive in a system header, not our code.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   add_compile_options(-O3)
 endif()

@@ -162,7 +162,10 @@ nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
     st[std::string(be) + "_s"] =
         run_stage(spec, std::string("render_") + be,
                   {"render", "--backend", be, "--program", prog, "--ann", model, "--arch", spec.arch, "--data", data,
-                   "--split", "test", "--views", "0", "--crop", spec.crop, "--compare-golden", "--out",
+                   "--split", "test", "--views", "0", "--crop", spec.crop, "--compare-golden",
+                   // 8 rays x 64 samples fit one hardware packet (rtl MaxP = 1024), so rtl and
+                   // systemc run the same packets and their cycle counts are comparable.
+                   "--packet-rays", "8", "--out",
                    spec.out + "/" + be, "--report", spec.out + "/" + be + ".json"});
   }
   return st;

@@ -61,7 +61,6 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   target_include_directories(spikenerf_rtl PUBLIC ${SPIKENERF_SOURCE_DIR}
     PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_link_libraries(spikenerf_rtl PUBLIC spikenerf::sim_golden spikenerf::sim_common spikenerf::arch)
-  # Verilated code is not ours: keep our -Wall -Wextra off its warnings.
   list(FILTER rtl_sv EXCLUDE REGEX "snpu_pkg\\.sv$")
   set(_vargs -Wall -O3 --x-assign fast --x-initial fast --trace-fst ${_gargs})
   if(SPIKENERF_RTL_COVERAGE)
@@ -90,6 +89,16 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
       INCLUDE_DIRS ${CMAKE_CURRENT_SOURCE_DIR}/src
       VERILATOR_ARGS -Wall -O3 ${_ug})
   endforeach()
+  # Verilated code is not ours: Verilator's runtime (verilated_*.cpp) and the generated model
+  # build with -w, and its headers are system headers for the harness, so -Wall -Wextra stays
+  # on for rtl/tb/*.cpp only.
+  get_target_property(_rtl_srcs spikenerf_rtl SOURCES)
+  foreach(_s ${_rtl_srcs})
+    if(NOT _s MATCHES "^${CMAKE_CURRENT_SOURCE_DIR}/tb/")
+      set_source_files_properties(${_s} TARGET_DIRECTORY spikenerf_rtl PROPERTIES COMPILE_OPTIONS "-w")
+    endif()
+  endforeach()
+  target_include_directories(spikenerf_rtl SYSTEM PUBLIC ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
 else()
   add_library(spikenerf_rtl INTERFACE)
   target_link_libraries(spikenerf_rtl INTERFACE spikenerf::sim_common)
