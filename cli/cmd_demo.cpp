@@ -34,7 +34,7 @@ struct DemoSpec {
   std::string model;         // default: workloads/models/spheres.safetensors
   std::string arch = "default";
   std::string render_views = "0-3";  // test views rendered through golden and the ANN
-  std::string crop = "42,42,16,16";  // the window run through systemc and rtl (view 0)
+  std::string crop = "46,46,8,8";  // the window run through systemc and rtl (view 0); rtl is slow
   int T = 256;
   int t_temp = 16;
   int threads = 2;
@@ -178,7 +178,8 @@ void stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   const auto sc = read_json(spec.out + "/systemc.json");
   const auto rtl = read_json(spec.out + "/rtl.json");
   const bool exact = sc.value("bit_exact_vs_golden", false) && rtl.value("bit_exact_vs_golden", false);
-  const double arch_ratio = num(gold, "/energy_j/ratio_ann_over_snn");
+  // golden has no cycles, so the arch energy model is read from the systemc crop.
+  const double arch_ratio = num(sc, "/energy_ratio_arch");
   nlohmann::ordered_json sum;
   sum["psnr_ann_db"] = num(ann, "/psnr_db");
   sum["psnr_snn_golden_db"] = num(gold, "/psnr_db");
@@ -186,8 +187,8 @@ void stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   sum["energy_j_ann_paper"] = num(gold, "/energy_j/ann_paper");
   sum["energy_j_snn_paper"] = num(gold, "/energy_j/snn_paper");
   sum["energy_ratio_paper"] = num(gold, "/energy_ratio_paper");
-  sum["energy_j_snn_arch"] = num(gold, "/energy_j/snn_arch/total");
-  sum["energy_j_ann_arch"] = num(gold, "/energy_j/ann_arch/total");
+  sum["energy_j_snn_arch_crop"] = num(sc, "/energy_j/snn_arch/total");
+  sum["energy_j_ann_arch_crop"] = num(sc, "/energy_j/ann_arch/total");
   sum["energy_ratio_arch"] = arch_ratio;
   sum["cycles_crop_systemc"] = num(sc, "/cycles");
   sum["cycles_crop_rtl"] = num(rtl, "/cycles");
@@ -213,8 +214,9 @@ void stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   row("energy ANN / SNN, paper model", fmt::format("{} J / {} J = {}x", fmt_num(sum["energy_j_ann_paper"], "{:.3e}"),
                                                    fmt_num(sum["energy_j_snn_paper"], "{:.3e}"),
                                                    fmt_num(sum["energy_ratio_paper"], "{:.2f}")));
-  row("energy ANN / SNN, arch model", fmt::format("{} J / {} J = {}x", fmt_num(sum["energy_j_ann_arch"], "{:.3e}"),
-                                                  fmt_num(sum["energy_j_snn_arch"], "{:.3e}"), fmt_num(arch_ratio, "{:.2f}")));
+  row("energy ANN / SNN, arch model (systemc crop)",
+      fmt::format("{} J / {} J = {}x", fmt_num(sum["energy_j_ann_arch_crop"], "{:.3e}"),
+                  fmt_num(sum["energy_j_snn_arch_crop"], "{:.3e}"), fmt_num(arch_ratio, "{:.4f}")));
   row(fmt::format("cycles, crop {} of view 0 (systemc / rtl)", spec.crop),
       fmt::format("{} / {}", fmt_num(sum["cycles_crop_systemc"], "{:.0f}"), fmt_num(sum["cycles_crop_rtl"], "{:.0f}")));
   row("latency per ray (systemc)", fmt_num(sum["latency_s_per_ray_systemc"], "{:.3e}") + " s");

@@ -176,7 +176,8 @@ struct FixedRunner {
 
 // golden, then systemc and rtl when they are built. A backend that cannot take this program
 // (the verilated model's compiled-in maxima) is left out, with the reason in `skipped`.
-inline std::vector<FixedRunner> fixed_backends(isa::Program p, std::vector<std::string>* skipped = nullptr) {
+inline std::vector<FixedRunner> fixed_backends(isa::Program p, std::vector<std::string>* skipped = nullptr,
+                                               bool with_rtl = true) {
   std::vector<FixedRunner> v;
   auto g = std::make_shared<sim::GoldenBackend>(p);
   v.push_back({"golden", [g](const sim::FixedBatch& b) { return g->run_fixed(b); }});
@@ -195,7 +196,7 @@ inline std::vector<FixedRunner> fixed_backends(isa::Program p, std::vector<std::
   if (skipped) skipped->push_back("systemc: not built");
 #endif
 #ifdef SPIKENERF_ROBUST_RTL
-  {
+  if (with_rtl) {
     const rtl::RtlLimits lim = rtl::rtl_limits();
     const arch::ArchSpec a = arch::load_arch_named(lim.arch);
     p.arch_hash = arch::arch_hash(a);
