@@ -105,15 +105,9 @@ double run_stage(const DemoSpec& spec, const std::string& name, std::vector<std:
   const std::string log = spec.out + "/logs/" + name + ".log";
   std::remove(log.c_str());
   args.insert(args.begin(), "/proc/self/exe");
-  args.push_back("--quiet");
+  if (args[1] == "render") args.push_back("--quiet");  // the log keeps no progress bar
   fmt::print(stderr, "demo: {} ...\n", name);
-  int rc = reports::run_process(args, log);
-  if (rc != 0) {
-    // Not every subcommand has --quiet; retry without it before giving up.
-    args.pop_back();
-    std::remove(log.c_str());
-    rc = reports::run_process(args, log);
-  }
+  const int rc = reports::run_process(args, log);
   if (rc != 0) fail("demo: stage '{}' failed with status {} (log: {})", name, rc, log);
   return seconds_since(t0);
 }
