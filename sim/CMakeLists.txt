@@ -5,3 +5,9 @@ spikenerf_unit(sim golden LINKS spikenerf::sim_common)
 spikenerf_unit(sim systemc LINKS spikenerf::sim_golden PkgConfig::SYSTEMC)
 spikenerf_unit(sim render LINKS spikenerf::sim_common spikenerf::workloads)
 spikenerf_folder(sim)
+# GCC 12 inlines SystemC's sc_event_or_list destructor (sc_event.h:605) into the controller's
+# list reset and reports -Wfree-nonheap-object on it: a false positive in the system header.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/systemc/controller.cpp
+    TARGET_DIRECTORY spikenerf_sim_systemc PROPERTIES COMPILE_OPTIONS "-Wno-free-nonheap-object")
+endif()

@@ -110,7 +110,9 @@ TEST(NerfVolrend, FineSamplesAreSortedAndInsideNearFar) {
   for (int i = 0; i < 48; ++i) {
     EXPECT_GE(tf[i], 2.f);
     EXPECT_LE(tf[i], 6.f);
-    if (i) EXPECT_LE(tf[i - 1], tf[i]);
+    if (i) {
+      EXPECT_LE(tf[i - 1], tf[i]);
+    }
     near_peak += std::abs(tf[i] - tc[8]) < 0.25f;
   }
   EXPECT_GE(near_peak, 30);  // the fine samples concentrate around the weighted bin
