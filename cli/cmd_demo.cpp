@@ -34,7 +34,7 @@ struct DemoSpec {
   std::string model;         // default: workloads/models/spheres.safetensors
   std::string arch = "default";
   std::string render_views = "0-3";  // test views rendered through golden and the ANN
-  std::string crop = "46,46,8,8";  // the window run through systemc and rtl (view 0); rtl is slow
+  std::string crop = "48,48,4,4";  // the window run through systemc and rtl (view 0): rtl took >6 min for 8x8 at T=256
   int T = 256;
   int t_temp = 16;
   int threads = 2;
