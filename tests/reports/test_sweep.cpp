@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -133,6 +134,9 @@ TEST(SweepResume, CorruptMiddleLineIsAnError) {
 
 // The real thing: a child process runs the sweep with 2 workers and is SIGKILLed mid-way;
 // the parent resumes. Every point ends up exactly once and every line parses.
+// The kill comes from inside the child: the point runner SIGKILLs its own process when it is
+// entered for the (3 + round)-th time in that run, so the other worker may be mid-append
+// and at most 2 + round new lines land per round, whatever the machine's load.
 TEST(SweepResume, SurvivesSigkill) {
   const std::string dir = tmpdir("kill");
   SweepSpec s = parse_sweep_spec(kSpec, "t.yaml", "");
@@ -143,13 +147,17 @@ TEST(SweepResume, SurvivesSigkill) {
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
-      run_sweep(s, pts, dir, slow_runner(15), false);
-      _exit(0);
+      std::atomic<int> entered{0};
+      const PointRunner slow = slow_runner(5);
+      run_sweep(s, pts, dir, [&](const SweepPoint& p) {
+        if (++entered == 3 + round) ::kill(::getpid(), SIGKILL);
+        return slow(p);
+      }, false);
+      _exit(0);  // reached only if the sweep ran out of points first: the parent fails on it
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(40 + 25 * round));
-    ::kill(pid, SIGKILL);
     int status = 0;
     ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "round " << round << " was not killed";
     ASSERT_NO_THROW(repair_and_read_keys(res)) << "round " << round;
   }
   const size_t before = lines(res).size();
