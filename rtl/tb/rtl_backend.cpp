@@ -1,12 +1,13 @@
 #include "rtl/tb/rtl_backend.hpp"
 
+#include "rtl/tb/verilated_model.hpp"
+
 #include "compiler/isa/program_io.hpp"
 #include "sim/golden/golden_backend.hpp"
 #include "workloads/io/error.hpp"
 
 #include "Vsnpu_top.h"
 #include "snpu_params.h"
-#include "verilated.h"
 #include "verilated_cov.h"
 #include "verilated_fst_c.h"
 
@@ -79,8 +80,10 @@ struct RtlBackend::Impl {
   arch::ArchSpec arch;
   RtlOptions opt;
   ArchRegs regs{};
-  std::unique_ptr<VerilatedContext> ctx;
-  std::unique_ptr<Vsnpu_top> top;
+  // The model in its own context (rtl/tb/verilated_model.hpp); fst, declared after it, closes first.
+  std::unique_ptr<VerilatedModel<Vsnpu_top>> hw;
+  VerilatedContext* ctx = nullptr;
+  Vsnpu_top* top = nullptr;
   std::unique_ptr<VerilatedFstC> fst;
   uint64_t ticks = 0;
   std::vector<std::vector<LayerLayout>> layout;  // per net
@@ -330,11 +333,9 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
   if (m.arch.kind != arch::Kind::SNN) fail("rtl: arch {}: kind must be snn, not ann", m.arch.name);
   m.regs = arch_regs(m.arch);
   m.check_fits();
-  m.ctx = std::make_unique<VerilatedContext>();
-  m.ctx->debug(0);
-  m.ctx->randReset(0);
-  if (!m.opt.fst_trace.empty()) m.ctx->traceEverOn(true);
-  m.top = std::make_unique<Vsnpu_top>(m.ctx.get(), "snpu");
+  m.hw = std::make_unique<VerilatedModel<Vsnpu_top>>("snpu", !m.opt.fst_trace.empty());
+  m.ctx = &m.hw->context();
+  m.top = &m.hw->model();
   if (!m.opt.fst_trace.empty()) {
     m.fst = std::make_unique<VerilatedFstC>();
     m.top->trace(m.fst.get(), 99);
@@ -347,6 +348,7 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
 
 RtlBackend::~RtlBackend() {
   Impl& m = *impl_;
+  if (m.hw) m.hw->enter();
   if (m.fst) m.fst->close();
   if (m.top) m.top->final();
   if (params::kCoverage && m.ctx) {
@@ -365,6 +367,7 @@ sim::BackendResult RtlBackend::run(const sim::SampleBatch& batch) {
 
 sim::BackendResult RtlBackend::run_fixed(const sim::FixedBatch& b) {
   Impl& m = *impl_;
+  m.hw->enter();  // another instance may have been built or run on this thread since
   if (b.net < 0 || static_cast<size_t>(b.net) >= m.prog.nets.size())
     fail("rtl: batch net {} but the program has {} network(s)", b.net, m.prog.nets.size());
   const isa::Network& net = m.prog.nets[static_cast<size_t>(b.net)];
@@ -392,8 +395,14 @@ sim::BackendResult RtlBackend::run_fixed(const sim::FixedBatch& b) {
   return r;
 }
 
-int64_t RtlBackend::state(uint32_t l, uint32_t o, uint32_t p) { return impl_->state(impl_->last_net, l, o, p); }
-bool RtlBackend::active(uint32_t p) { return impl_->read(RdActive, p) != 0; }
+int64_t RtlBackend::state(uint32_t l, uint32_t o, uint32_t p) {
+  impl_->hw->enter();
+  return impl_->state(impl_->last_net, l, o, p);
+}
+bool RtlBackend::active(uint32_t p) {
+  impl_->hw->enter();
+  return impl_->read(RdActive, p) != 0;
+}
 uint64_t RtlBackend::total_ticks() const { return impl_->ticks; }
 
 }  // namespace spikenerf::rtl

@@ -4,15 +4,20 @@
 #include "Vsnpu_ets.h"
 #include "Vsnpu_neuron.h"
 #include "Vsnpu_spike_fifo.h"
-#include "verilated.h"
+#include "rtl/tb/verilated_model.hpp"
 
 namespace spikenerf::rtl {
 
 namespace {
+// Each bench model has its own context (rtl/tb/verilated_model.hpp); use() makes it current.
 template <typename M>
 struct Model {
-  std::unique_ptr<VerilatedContext> ctx = std::make_unique<VerilatedContext>();
-  std::unique_ptr<M> m = std::make_unique<M>(ctx.get(), "unit");
+  VerilatedModel<M> vm{"unit"};
+  M* m = &vm.model();
+  M& use() {
+    vm.enter();
+    return *m;
+  }
 };
 constexpr uint64_t kMask48 = (uint64_t{1} << 48) - 1;
 int64_t sext48(uint64_t v) { return static_cast<int64_t>(v << 16) >> 16; }
@@ -20,7 +25,7 @@ int64_t sext48(uint64_t v) { return static_cast<int64_t>(v << 16) >> 16; }
 
 void eval_neuron(NeuronIo& io) {
   static thread_local Model<Vsnpu_neuron> u;
-  Vsnpu_neuron& m = *u.m;
+  Vsnpu_neuron& m = u.use();
   m.is_out_i = io.is_out;
   m.vmem_bits_i = static_cast<uint8_t>(io.vmem_bits);
   m.thr_exp_i = static_cast<uint8_t>(io.thr_exp);
@@ -35,7 +40,7 @@ void eval_neuron(NeuronIo& io) {
 
 void eval_encoder(EncoderIo& io) {
   static thread_local Model<Vsnpu_encoder> u;
-  Vsnpu_encoder& m = *u.m;
+  Vsnpu_encoder& m = u.use();
   m.coding_i = io.deterministic;
   m.seed_i = io.seed;
   m.sample_id_i = io.sample_id;
@@ -55,6 +60,7 @@ void eval_encoder(EncoderIo& io) {
 
 struct EtsBench::Impl : Model<Vsnpu_ets> {
   void tick() {
+    use();
     m->clk_i = 0;
     m->eval();
     m->clk_i = 1;
@@ -63,7 +69,7 @@ struct EtsBench::Impl : Model<Vsnpu_ets> {
 };
 
 EtsBench::EtsBench() : impl_(std::make_unique<Impl>()) {
-  Vsnpu_ets& m = *impl_->m;
+  Vsnpu_ets& m = impl_->use();
   m.step_i = 0;
   m.rst_ni = 0;
   impl_->tick();
@@ -73,7 +79,7 @@ EtsBench::EtsBench() : impl_(std::make_unique<Impl>()) {
 EtsBench::~EtsBench() { impl_->m->final(); }
 
 bool EtsBench::step(bool ray_start, bool active, int64_t acc, uint16_t delta, uint64_t tau) {
-  Vsnpu_ets& m = *impl_->m;
+  Vsnpu_ets& m = impl_->use();
   m.step_i = 1;
   m.ray_start_i = ray_start;
   m.active_i = active;
@@ -87,12 +93,13 @@ bool EtsBench::step(bool ray_start, bool active, int64_t acc, uint16_t delta, ui
   return stop;
 }
 uint64_t EtsBench::logt() {
-  impl_->m->eval();
+  impl_->use().eval();
   return impl_->m->logt_o;
 }
 
 struct FifoBench::Impl : Model<Vsnpu_spike_fifo> {
   void tick() {
+    use();
     m->clk_i = 0;
     m->eval();
     m->clk_i = 1;
@@ -101,7 +108,7 @@ struct FifoBench::Impl : Model<Vsnpu_spike_fifo> {
 };
 
 FifoBench::FifoBench() : impl_(std::make_unique<Impl>()) {
-  Vsnpu_spike_fifo& m = *impl_->m;
+  Vsnpu_spike_fifo& m = impl_->use();
   m.push_i = 0;
   m.rst_ni = 0;
   impl_->tick();
@@ -111,7 +118,7 @@ FifoBench::FifoBench() : impl_(std::make_unique<Impl>()) {
 FifoBench::~FifoBench() { impl_->m->final(); }
 
 FifoBench::Cycle FifoBench::cycle(uint16_t depth, uint8_t fire_mask, const uint16_t idx[4], bool push) {
-  Vsnpu_spike_fifo& m = *impl_->m;
+  Vsnpu_spike_fifo& m = impl_->use();
   m.depth_i = depth;
   m.push_fire_i = fire_mask;
   uint64_t packed = 0;
@@ -129,7 +136,7 @@ FifoBench::Cycle FifoBench::cycle(uint16_t depth, uint8_t fire_mask, const uint1
   return c;
 }
 uint16_t FifoBench::count() {
-  impl_->m->eval();
+  impl_->use().eval();
   return impl_->m->count_o;
 }
 

@@ -159,8 +159,12 @@ TEST(RtlEncoder, PoissonAndDeterministicMatchNumerics) {
       else
         s = num::poisson_spike(want.seed, want.sample_id, want.i0 + static_cast<uint32_t>(e), want.t, want.rate[e]);
       ASSERT_EQ(io.fire[e], s != 0) << "case " << k << " lane " << e;
-      if (s != 0) ASSERT_EQ(io.neg[e], s < 0);
-      if (want.deterministic) ASSERT_EQ(io.enc_out[e], enc);
+      if (s != 0) {
+        ASSERT_EQ(io.neg[e], s < 0);
+      }
+      if (want.deterministic) {
+        ASSERT_EQ(io.enc_out[e], enc);
+      }
     }
   }
   // The Poisson compare is strict: (hash >> 1) == |q| does not fire.
