@@ -6,6 +6,7 @@
 #include "cli/registry.hpp"
 #include "compiler/ir/snn.hpp"
 #include "compiler/passes/convert.hpp"
+#include "sim/ann/ann_backend.hpp"
 #include "sim/common/energy_paper.hpp"
 #include "sim/reference/reference_backend.hpp"
 #include "sim/render/frame.hpp"
@@ -67,34 +68,6 @@ const PaperCase kPaperCases[] = {
     {"vanilla", 29.37, 28.77, 5.53e14, 1.09, 16, 3.42e14, 1.77}, {"case_a", 29.80, 29.42, 1.05e15, 1.26, 16, 6.11e14, 2.15},
     {"case_b", 28.07, 27.37, 2.64e14, 0.62, 16, 1.37e14, 1.19},  {"case_c", 29.42, 28.57, 7.32e14, 1.06, 24, 4.35e14, 1.79},
     {"case_d", 28.94, 28.58, 4.76e14, 0.91, 16, 3.33e14, 1.30},
-};
-
-// The ANN through nerf::forward (the trainer's evaluation), as a backend for the host renderer,
-// so ANN and SNN renders share every sample.
-class AnnBackend : public sim::Backend {
- public:
-  explicit AnnBackend(const nerf::Model& m) : m_(m) {}
-  std::string name() const override { return "ann"; }
-  sim::BackendResult run(const sim::SampleBatch& b) override {
-    const int n = b.n_samples(), nx = m_.pe.n_x(), nd = m_.pe.n_d();
-    if (b.n_inputs != nx + nd) fail("ann: batch has {} inputs, the model takes {}", b.n_inputs, nx + nd);
-    nerf::MatrixXf gx(n, nx), gd(n, nd);
-    for (int i = 0; i < n; ++i) {
-      const float* row = b.inputs.data() + static_cast<size_t>(i) * b.n_inputs;
-      std::copy(row, row + nx, gx.data() + static_cast<size_t>(i) * nx);
-      std::copy(row + nx, row + nx + nd, gd.data() + static_cast<size_t>(i) * nd);
-    }
-    const nerf::Network& net = b.net == 1 && m_.fine ? *m_.fine : m_.coarse;
-    const nerf::MatrixXf out = nerf::forward(net, gx, gd);
-    sim::BackendResult r;
-    r.values.assign(out.data(), out.data() + out.size());
-    r.counters.samples = static_cast<uint64_t>(n);
-    r.counters.mac = nerf::macs_per_sample(net) * static_cast<uint64_t>(n);
-    return r;
-  }
-
- private:
-  const nerf::Model& m_;
 };
 
 struct Flags {
@@ -290,7 +263,7 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
     fs::remove(F.out + "/snn.safetensors.tmp");
     J["calibration"] = snn.meta["calibration"];
     const auto settings = render::settings_from_snn(snn, F.model);
-    AnnBackend annb(ann);
+    sim::AnnBackend annb(ann);
     const auto A = render_set(ev, settings, annb, ann, 1, "ANN eval", nullptr);
     J["ann"] = {{"psnr_db", A.psnr}, {"psnr_views_db", A.psnr_views}, {"mac_per_image", static_cast<double>(A.ann_macs) / ev.views.size()}};
     for (size_t i = 0; i < ev.views.size(); ++i) {
@@ -411,7 +384,7 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
         const auto cm = nerf::load_model(path);
         const auto cs = convert_model(cm, true);
         const auto cset = render::settings_from_snn(cs, path);
-        AnnBackend cb(cm);
+        sim::AnnBackend cb(cm);
         const auto CA = render_set(ev, cset, cb, cm, 1, name + " ANN", nullptr);
         auto b0 = ref(cs, 256, 256);
         const auto r0 = render_set(ev, cset, *b0, cm, th, name + " T=256", &CA.images);

@@ -4,6 +4,7 @@
 #include "cli/registry.hpp"
 #include "compiler/ir/snn.hpp"
 #include "compiler/isa/program_io.hpp"
+#include "sim/ann/ann_backend.hpp"
 #include "sim/common/energy_paper.hpp"
 #include "sim/golden/golden_backend.hpp"
 #include "sim/reference/reference_backend.hpp"
@@ -17,10 +18,6 @@
 #include "workloads/nerf/model.hpp"
 
 // Backends that land later are wired in as their headers appear.
-#if __has_include("sim/ann/ann_backend.hpp")
-#include "sim/ann/ann_backend.hpp"
-#define SPIKENERF_HAVE_ANN_BACKEND 1
-#endif
 #if __has_include("sim/systemc/systemc_backend.hpp") && __has_include("arch/src/spec.hpp")
 #include "arch/src/spec.hpp"
 #include "sim/systemc/systemc_backend.hpp"
@@ -54,43 +51,11 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-#ifndef SPIKENERF_HAVE_ANN_BACKEND
-// Until sim/ann lands: the ANN through nerf::forward, the same call the trainer evaluates.
-class AnnForward : public sim::Backend {
- public:
-  explicit AnnForward(const nerf::Model& m) : m_(m) {}
-  std::string name() const override { return "ann"; }
-  sim::BackendResult run(const sim::SampleBatch& b) override {
-    const int n = b.n_samples(), nx = m_.pe.n_x(), nd = m_.pe.n_d();
-    if (b.n_inputs != nx + nd) fail("ann: batch has {} inputs, the model takes {}", b.n_inputs, nx + nd);
-    nerf::MatrixXf gx(n, nx), gd(n, nd);
-    for (int i = 0; i < n; ++i) {
-      const float* row = b.inputs.data() + static_cast<size_t>(i) * b.n_inputs;
-      std::copy(row, row + nx, gx.data() + static_cast<size_t>(i) * nx);
-      std::copy(row + nx, row + nx + nd, gd.data() + static_cast<size_t>(i) * nd);
-    }
-    const nerf::Network& net = b.net == 1 && m_.fine ? *m_.fine : m_.coarse;
-    const nerf::MatrixXf out = nerf::forward(net, gx, gd);
-    sim::BackendResult r;
-    r.values.assign(out.data(), out.data() + out.size());
-    r.counters.samples = static_cast<uint64_t>(n);
-    r.counters.mac = nerf::macs_per_sample(net) * static_cast<uint64_t>(n);
-    return r;
-  }
-
- private:
-  const nerf::Model& m_;
-};
-using AnnBackendT = AnnForward;
-#else
-using AnnBackendT = sim::AnnBackend;
-#endif
-
 struct Flags {
   std::string backend = "ann", model, program, arch, ann_arch = "ann_baseline", ann, data, split = "test", views, crop, out, report;
   int downscale = 1, threads = 2, packet_rays = 64;
   std::optional<int> T, t_temp;
-  std::optional<std::string> coding;
+  std::optional<std::string> coding, ets;
   std::optional<uint32_t> seed;
   bool compare_golden = false, exr = false, quiet = false, no_images = false;
   std::string occupancy = "auto", early_stop = "off";
@@ -112,7 +77,7 @@ struct BackendSet {
 
 struct SnnInfo {
   int T = 0, t_temp = 0;
-  std::string coding;
+  std::string coding, ets = "tau";  // programs always run the hardware ETS form
   uint32_t seed = 0;
 };
 
@@ -242,6 +207,8 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
   sub.add_option("--t-temp", f->t_temp, "ETS phase-1 steps (= T: no ETS)");
   sub.add_option("--coding", f->coding, "input coding: poisson|deterministic")->check(CLI::IsMember({"poisson", "deterministic"}));
   sub.add_option("--seed", f->seed, "input-spike seed");
+  sub.add_option("--ets", f->ets, "reference only: ETS rule epsilon (paper, w_i <= 0) or tau (the hardware's, as golden)")
+      ->check(CLI::IsMember({"epsilon", "tau"}));
   sub.add_flag("--compare-golden", f->compare_golden, "also run golden on the same samples (bit_exact_vs_golden)");
   sub.add_option("--occupancy", f->occupancy, "skip empty space with the ANN's occupancy grid: on|off|auto (auto: on when the model has one)")->capture_default_str();
   sub.add_option("--early-stop", f->early_stop, "early ray termination once Σσδ ≥ τ: on|off")->capture_default_str();
@@ -260,6 +227,7 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
     if (is_prog && F.program.empty()) fail("render --backend {}: needs --program FILE", be);
     if (is_ann && (F.T || F.t_temp || F.coding || F.seed))
       fail("render --backend ann: --T, --t-temp, --coding and --seed apply to SNN backends only");
+    if (F.ets && !is_ref) fail("render --ets: only the reference backend has a choice (programs run the hardware form)");
     if ((be == "systemc" || be == "rtl") && F.arch.empty()) fail("render --backend {}: needs --arch FILE", be);
     if (F.compare_golden && !is_prog) fail("render --compare-golden needs a program backend (golden, systemc, rtl)");
     if (F.out.empty() && F.report.empty()) fail("render: give --out DIR and/or --report FILE");
@@ -323,17 +291,19 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
     BackendSet bs;
     std::optional<sim::ReferenceOptions> ropt;
     if (is_ann) {
-      for (int t = 0; t < nt; ++t) bs.owned.push_back(std::make_unique<AnnBackendT>(*ann));
+      for (int t = 0; t < nt; ++t) bs.owned.push_back(std::make_unique<sim::AnnBackend>(*ann));
     } else if (is_ref) {
       sim::ReferenceOptions ro;
       if (F.T) ro.T = *F.T;
       if (F.t_temp) ro.t_temp = *F.t_temp;
       if (F.coding) ro.coding = *F.coding;
+      if (F.ets) ro.ets = sim::parse_ets_form(*F.ets);
       auto rb = std::make_unique<sim::ReferenceBackend>(*snn, ro);
       si.T = rb->T();
       si.t_temp = rb->t_temp();
       si.coding = rb->deterministic() ? "deterministic" : "poisson";
       si.seed = snn->seed;
+      si.ets = ro.ets == sim::EtsForm::TAU ? "tau" : "epsilon";
       bs.owned.push_back(std::move(rb));  // run() is const inside: one serves every thread
     } else if (be == "golden") {
       for (int t = 0; t < nt; ++t) bs.owned.push_back(std::make_unique<sim::GoldenBackend>(*prog));
@@ -366,7 +336,7 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
     if (ann && !is_ann) {
       BackendSet ab;
       for (int t = 0; t < F.threads; ++t) {
-        ab.owned.push_back(std::make_unique<AnnBackendT>(*ann));
+        ab.owned.push_back(std::make_unique<sim::AnnBackend>(*ann));
         ab.primary.push_back(ab.owned.back().get());
       }
       base = run_pass("render ann (baseline)", ds, views, win, render::settings_from_model(*ann), ab, opt, progress);
@@ -437,6 +407,7 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
       j["t_temp"] = si.t_temp;
       j["coding"] = si.coding;
       j["seed"] = si.seed;
+      j["ets"] = si.ets;
       j["energy_j"]["snn_paper"] = pe.snn_j;
       j["energy_ratio_paper"] = pe.ratio;
       j["mean_t_actual"] = st.samples_evaluated ? static_cast<double>(st.t_actual_sum) / st.samples_evaluated : 0.0;
