@@ -385,16 +385,15 @@ TEST(HardCases, C11_NoStateLeaksIntoTheNextPacket) {
   std::vector<num::Rate> qb(2 * 2 * 4, num::kRateMax / 3);
   const sim::FixedBatch bb = robust::fixed_batch(2, 4, 2, qb, std::vector<num::Delta>(8, 3), 500);
 
-  // KNOWN BUG (open, issue 7): with two RtlBackend instances alive, destroying one deadlocks in
-  // ~Vsnpu_top -> VerilatedScope::~VerilatedScope -> VerilatedContextImp::scopeErase (mutex
-  // wait), so this case runs golden and systemc only until the rtl harness is fixed.
-  auto used = robust::fixed_backends(p, nullptr, /*with_rtl=*/false);
+  // rtl included: two RtlBackend instances alive at once (used and fresh) once hung on teardown
+  // (issue 7, fixed in rtl/tb/verilated_model.hpp; tests/rtl/test_rtl_instances.cpp).
+  auto used = robust::fixed_backends(p);
   for (auto& be : used) {
     const sim::BackendResult ra = be.run(a);
     EXPECT_GT(ra.counters.saturations, 0u) << be.name;  // the first packet leaves extreme state
     EXPECT_GT(ra.counters.ets_stopped, 0u) << be.name;
     const sim::BackendResult second = be.run(bb);
-    const sim::BackendResult fresh = robust::fixed_backends(p, nullptr, false).at(&be - used.data()).run(bb);
+    const sim::BackendResult fresh = robust::fixed_backends(p).at(&be - used.data()).run(bb);
     EXPECT_EQ(second.raw, fresh.raw) << be.name;
     EXPECT_EQ(second.t_actual, fresh.t_actual) << be.name;
     EXPECT_EQ(second.counters.spikes, fresh.counters.spikes) << be.name;
