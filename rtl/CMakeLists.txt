@@ -6,7 +6,7 @@
 # (-G), and the same numbers go to the harness in snpu_params.h. Any spec up to these maxima
 # then runs on the one verilated model through the configuration registers.
 set(SPIKENERF_RTL_ARCH "default" CACHE STRING "arch/configs spec whose sizes the verilated SNPU has")
-option(SPIKENERF_RTL_COVERAGE "Verilate rtl/src with --coverage (line and toggle)" OFF)
+option(SPIKENERF_RTL_COVERAGE "Verilate rtl/src with --coverage-line (scripts/rtl_coverage)" OFF)
 
 file(GLOB rtl_sv CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.sv)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
@@ -64,7 +64,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   list(FILTER rtl_sv EXCLUDE REGEX "snpu_pkg\\.sv$")
   set(_vargs -Wall -O3 --x-assign fast --x-initial fast --trace-fst ${_gargs})
   if(SPIKENERF_RTL_COVERAGE)
-    list(APPEND _vargs --coverage-line --coverage-toggle)
+    list(APPEND _vargs --coverage-line)
   endif()
   verilate(spikenerf_rtl
     SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/snpu.vlt ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_pkg.sv ${rtl_sv}
