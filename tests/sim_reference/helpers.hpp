@@ -2,7 +2,9 @@
 // Small hand-made networks for the reference-backend tests.
 #include "compiler/ir/snn.hpp"
 #include "sim/backend.hpp"
+#include "workloads/nerf/model.hpp"
 
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -44,6 +46,68 @@ inline sim::SampleBatch batch_of(int n_inputs, const std::vector<float>& inputs,
   b.delta = delta.empty() ? std::vector<float>(static_cast<size_t>(ns), 0.01f) : std::move(delta);
   for (int i = 0; i < ns; ++i) b.sample_id.push_back(static_cast<uint32_t>(1000 + i));
   return b;
+}
+
+// A NeRF of Fig. 2's shape, small: width w (default 4), d1 = 2 (stage 1), d2 = 1 (stage 2 with
+// γ(x) re-inserted), view layer 3 wide, PE with L = 1 (γ(x): 9 inputs, γ(d): 9 inputs).
+inline nerf::Network small_nerf(bool relu_feature, uint32_t seed, int w = 4) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> U(-0.5f, 0.5f);
+  auto dense = [&](int out, int in) {
+    nerf::Dense d;
+    d.W.resize(out, in);
+    d.b.resize(out);
+    for (Eigen::Index i = 0; i < d.W.size(); ++i) d.W.data()[i] = U(rng);
+    for (Eigen::Index i = 0; i < d.b.size(); ++i) d.b(i) = 0.2f + 0.5f * U(rng);
+    return d;
+  };
+  nerf::Network n;
+  n.cfg.width = w;
+  n.cfg.d1 = 2;
+  n.cfg.d2 = 1;
+  n.cfg.view_width = 3;
+  n.cfg.relu_feature = relu_feature;
+  n.trunk = {dense(w, 9), dense(w, w), dense(w, 9 + w)};
+  n.sigma = dense(1, w);
+  n.feature = dense(w, w);
+  n.view = dense(3, w + 9);
+  n.rgb = dense(3, 3);
+  n.alpha = {50.f, 50.f, 50.f, 50.f};
+  if (relu_feature) n.alpha.push_back(50.f);
+  return n;
+}
+
+inline nerf::PEConfig small_pe() {
+  nerf::PEConfig pe;
+  pe.lx = 1;
+  pe.ld = 1;
+  return pe;
+}
+
+// Encoded inputs of small_pe(): x_id in [−1.5, 1.5] (exceeds 1), d_id a unit vector, sin/cos of them.
+inline Eigen::MatrixXd inputs(int n, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> U(-1.5, 1.5);
+  Eigen::MatrixXd m(n, 18);
+  for (int s = 0; s < n; ++s) {
+    double x[3], d[3], nd = 0;
+    for (int i = 0; i < 3; ++i) {
+      x[i] = U(rng);
+      d[i] = U(rng);
+      nd += d[i] * d[i];
+    }
+    for (int i = 0; i < 3; ++i) d[i] /= std::sqrt(nd);
+    for (int g = 0; g < 2; ++g) {
+      const double* p = g == 0 ? x : d;
+      const int o = 9 * g;
+      for (int i = 0; i < 3; ++i) {
+        m(s, o + i) = p[i];
+        m(s, o + 3 + i) = std::sin(p[i]);
+        m(s, o + 6 + i) = std::cos(p[i]);
+      }
+    }
+  }
+  return m;
 }
 
 }  // namespace spikenerf::testing

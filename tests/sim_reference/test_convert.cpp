@@ -27,68 +27,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// A NeRF of Fig. 2's shape, small: width 4, d1 = 2 (stage 1), d2 = 1 (stage 2 with γ(x)
-// re-inserted), view layer 3 wide, PE with L = 1 (γ(x): 9 inputs, γ(d): 9 inputs).
-nerf::Network small_nerf(bool relu_feature, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> U(-0.5f, 0.5f);
-  auto dense = [&](int out, int in) {
-    nerf::Dense d;
-    d.W.resize(out, in);
-    d.b.resize(out);
-    for (Eigen::Index i = 0; i < d.W.size(); ++i) d.W.data()[i] = U(rng);
-    for (Eigen::Index i = 0; i < d.b.size(); ++i) d.b(i) = 0.2f + 0.5f * U(rng);
-    return d;
-  };
-  nerf::Network n;
-  n.cfg.width = 4;
-  n.cfg.d1 = 2;
-  n.cfg.d2 = 1;
-  n.cfg.view_width = 3;
-  n.cfg.relu_feature = relu_feature;
-  n.trunk = {dense(4, 9), dense(4, 4), dense(4, 9 + 4)};
-  n.sigma = dense(1, 4);
-  n.feature = dense(4, 4);
-  n.view = dense(3, 4 + 9);
-  n.rgb = dense(3, 3);
-  n.alpha = {50.f, 50.f, 50.f, 50.f};
-  if (relu_feature) n.alpha.push_back(50.f);
-  return n;
-}
-
-nerf::PEConfig small_pe() {
-  nerf::PEConfig pe;
-  pe.lx = 1;
-  pe.ld = 1;
-  return pe;
-}
-
-// Encoded inputs: x_id in [−1.5, 1.5] (exceeds 1), d_id a unit vector, sin/cos of them.
-Eigen::MatrixXd inputs(int n, uint32_t seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> U(-1.5, 1.5);
-  Eigen::MatrixXd m(n, 18);
-  for (int s = 0; s < n; ++s) {
-    double x[3], d[3], nd = 0;
-    for (int i = 0; i < 3; ++i) {
-      x[i] = U(rng);
-      d[i] = U(rng);
-      nd += d[i] * d[i];
-    }
-    for (int i = 0; i < 3; ++i) d[i] /= std::sqrt(nd);
-    for (int g = 0; g < 2; ++g) {
-      const double* p = g == 0 ? x : d;
-      const int o = 9 * g;
-      for (int i = 0; i < 3; ++i) {
-        m(s, o + i) = p[i];
-        m(s, o + 3 + i) = std::sin(p[i]);
-        m(s, o + 6 + i) = std::cos(p[i]);
-      }
-    }
-  }
-  return m;
-}
-
 // The test's own forward of the unfolded NeRF (nerf-pytorch order), float64.
 Eigen::MatrixXd direct_forward(const nerf::Network& n, const Eigen::MatrixXd& in) {
   auto lin = [](const nerf::Dense& d, const Eigen::MatrixXd& x) {
