@@ -23,7 +23,7 @@ struct CompileArgs {
 
 Registrar reg("compile", "lower an SNN model to an SNPU program (quantize, map, schedule, emit)", [](CLI::App& sub) {
   auto a = std::make_shared<CompileArgs>();
-  sub.add_option("--snn", a->snn, "SNN model file (spikenerf convert)")->required();
+  sub.add_option("--snn", a->snn, "SNN model file (spikenerf convert --model ANN, or --onnx FILE for an ONNX network)")->required();
   sub.add_option("--arch", a->arch, "architecture: a config name in arch/configs or a YAML path")->capture_default_str();
   sub.add_option("--out", a->out, "program file to write (.snp)")->required();
   sub.add_option("--asm", a->asm_out, "also write the assembly text here");

@@ -1,7 +1,12 @@
 // `spikenerf convert`: a trained ANN → the float Spiking-NeRF (paper section 4.1). Calibration
 // samples are the evaluation samples (coarse and fine, after the occupancy grid) of random
 // pixels of the training views, so λ is measured on exactly the points the SNN will see.
+// The ANN is a native model file (--model) or the coarse MLP as ONNX (--onnx, what
+// torch.onnx.export writes); with --onnx the render settings come from --model if given,
+// otherwise from --pe/--near/--far/--n-coarse.
 #include "cli/registry.hpp"
+#include "compiler/frontends/lower.hpp"
+#include "compiler/frontends/onnx.hpp"
 #include "compiler/ir/snn.hpp"
 #include "compiler/passes/convert.hpp"
 #include "workloads/io/atomic_file.hpp"
@@ -31,8 +36,53 @@ void print_conversion(const ir::SnnModel& snn, const passes::ConvertStats& st) {
   }
 }
 
+// The render settings an ONNX network is converted with: the native model's, or the flags'.
+nerf::Model onnx_settings(const std::string& model, const std::vector<int>& pe, float near, float far, int n_coarse,
+                          bool black) {
+  nerf::Model m;
+  if (!model.empty()) {
+    m = nerf::load_model(model);
+    if (m.fine || m.n_fine > 0)
+      fail("convert --onnx: {} has a fine network, --onnx gives only one (coarse-only models are supported)", model);
+    return m;
+  }
+  m.preset = "onnx";
+  m.pe.lx = pe.at(0);
+  m.pe.ld = pe.at(1);
+  m.near = near;
+  m.far = far;
+  m.n_coarse = n_coarse;
+  m.white_bkgd = !black;
+  return m;
+}
+
+// --onnx: the frontend pipeline (fold_linear, mark_spiking, calibrate, convert) on the ONNX graph,
+// calibrated on samples rendered with that same graph.
+ir::SnnModel convert_onnx(const std::string& path, const nerf::Model& m, const std::string& data, int downscale,
+                          int rays, int max_samples, uint32_t calib_seed, const passes::ConvertSpec& spec) {
+  std::vector<ir::Graph> graphs{frontends::load_onnx(path, m.pe)};
+  const auto calib = passes::calibration_inputs(m, frontends::graph_eval(graphs), 1, data, downscale, rays, max_samples,
+                                                calib_seed);
+  nlohmann::json meta{{"preset", m.preset},
+                      {"pe", {{"lx", m.pe.lx}, {"ld", m.pe.ld}, {"identity", m.pe.identity}}},
+                      {"near", m.near},
+                      {"far", m.far},
+                      {"white_bkgd", m.white_bkgd},
+                      {"n_coarse", m.n_coarse},
+                      {"n_fine", 0},
+                      {"macs_per_sample", {frontends::graph_macs(graphs[0])}},
+                      {"source_onnx", path}};
+  auto r = frontends::convert_graphs(std::move(graphs), calib, spec, meta);
+  r.snn.meta["relu_feature"] = r.folds.at(0) == 0;
+  return std::move(r.snn);
+}
+
 struct Flags {
-  std::string model, data, out, lambda = "max", coding = "poisson", report;
+  std::string model, onnx, data, out, lambda = "max", coding = "poisson", report;
+  std::vector<int> pe{10, 4};
+  float near = 2.f, far = 6.f;
+  int n_coarse = 64;
+  bool black_bkgd = false;
   int T = 256, t_temp = -1, rays = 512, max_samples = 32768, downscale = 1;
   uint32_t seed = 0, calib_seed = 1;
   double tau = 9.210340371976184;
@@ -42,7 +92,13 @@ struct Flags {
 Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibrate λ, normalise, write the SNN file)",
               [](CLI::App& sub) {
                 auto f = std::make_shared<Flags>();
-                sub.add_option("--model", f->model, "the trained ANN model (safetensors)")->required();
+                sub.add_option("--model", f->model, "the trained ANN model (safetensors); with --onnx: only its render settings");
+                sub.add_option("--onnx", f->onnx, "the coarse MLP as ONNX (torch.onnx.export of a nerf-pytorch NeRF) instead of --model's network");
+                sub.add_option("--pe", f->pe, "with --onnx and no --model: PE frequencies LX,LD")->delimiter(',')->expected(2)->capture_default_str();
+                sub.add_option("--near", f->near, "with --onnx and no --model: near bound")->capture_default_str();
+                sub.add_option("--far", f->far, "with --onnx and no --model: far bound")->capture_default_str();
+                sub.add_option("--n-coarse", f->n_coarse, "with --onnx and no --model: samples per ray")->check(CLI::Range(1, 4096))->capture_default_str();
+                sub.add_flag("--black-bkgd", f->black_bkgd, "with --onnx and no --model: composite over black");
                 sub.add_option("--data", f->data, "the dataset folder (calibration uses its train split)")->required();
                 sub.add_option("--out", f->out, "the SNN file to write")->required();
                 sub.add_option("--lambda", f->lambda, "λ per layer: max (paper), p99.9, p99.99, tcl (trained α)")
@@ -67,8 +123,7 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                   const auto& F = *f;
                   const int t_temp = F.t_temp < 0 ? F.T : F.t_temp;
                   if (t_temp > F.T) fail("convert: --t-temp {} exceeds --T {}", t_temp, F.T);
-                  const auto ann = nerf::load_model(F.model);
-                  const auto calib = passes::calibration_inputs(ann, F.data, F.downscale, F.rays, F.max_samples, F.calib_seed);
+                  if (F.model.empty() && F.onnx.empty()) fail("convert: give --model ANN and/or --onnx FILE");
                   passes::ConvertSpec spec;
                   spec.method = passes::parse_lambda_method(F.lambda);
                   spec.T = F.T;
@@ -77,12 +132,24 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                   spec.seed = F.seed;
                   spec.tau = F.tau;
                   spec.custom_norm = !F.no_custom_norm;
-                  passes::ConvertStats st;
-                  auto snn = passes::convert(ann, calib, spec, &st);
-                  snn.meta["source_model"] = F.model;
+                  ir::SnnModel snn;
+                  if (!F.onnx.empty()) {
+                    const auto m = onnx_settings(F.model, F.pe, F.near, F.far, F.n_coarse, F.black_bkgd);
+                    snn = convert_onnx(F.onnx, m, F.data, F.downscale, F.rays, F.max_samples, F.calib_seed, spec);
+                    if (!F.model.empty()) snn.meta["settings_model"] = F.model;
+                    for (const auto& l : snn.meta["calibration"][0]["layers"])
+                      fmt::print("  {:<16} λ {:9.4f}\n", l["name"].get<std::string>(), l["lambda"].get<double>());
+                    fmt::print("  ops per sample: ANN {} MACs (Eq. 22), from {}\n", snn.meta["macs_per_sample"][0].get<uint64_t>(), F.onnx);
+                  } else {
+                    const auto ann = nerf::load_model(F.model);
+                    const auto calib = passes::calibration_inputs(ann, F.data, F.downscale, F.rays, F.max_samples, F.calib_seed);
+                    passes::ConvertStats st;
+                    snn = passes::convert(ann, calib, spec, &st);
+                    snn.meta["source_model"] = F.model;
+                    print_conversion(snn, st);
+                  }
                   snn.meta["calibration_rays"] = F.rays;
                   ir::save_snn(F.out, snn);
-                  print_conversion(snn, st);
                   if (!F.report.empty()) write_file_atomic(F.report, snn.meta["calibration"].dump(2) + "\n");
                   fmt::print("wrote {}\n", F.out);
                   return 0;

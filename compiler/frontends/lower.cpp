@@ -121,6 +121,35 @@ passes::AnnGraph to_ann_graph(const ir::Graph& g, const std::string& prefix, boo
   return a;
 }
 
+uint64_t graph_macs(const ir::Graph& g) {
+  uint64_t m = 0;
+  for (const auto& x : g.nodes)
+    if (x.kind == OpKind::LINEAR || x.kind == OpKind::IF || x.kind == OpKind::OUT)
+      m += static_cast<uint64_t>(x.W.rows()) * static_cast<uint64_t>(x.W.cols());
+  return m;
+}
+
+nerf::NetEval graph_eval(const std::vector<ir::Graph>& graphs) {
+  std::vector<passes::AnnGraph> nets;
+  for (size_t k = 0; k < graphs.size(); ++k) {
+    ir::Graph g = graphs[k];
+    const int folds = passes::fold_linear(g);
+    mark_spiking(g);
+    nets.push_back(to_ann_graph(g, k == 0 ? "coarse" : "fine", folds > 0));
+  }
+  return [nets](int net, const nerf::MatrixXf& gx, const nerf::MatrixXf& gd) {
+    if (net < 0 || static_cast<size_t>(net) >= nets.size()) fail("graph_eval: network {} requested, {} given", net, nets.size());
+    const passes::AnnGraph& a = nets[static_cast<size_t>(net)];
+    Eigen::MatrixXd in(gx.rows(), gx.cols() + gd.cols());
+    in << gx.cast<double>(), gd.cast<double>();
+    const auto act = passes::ann_forward(a, in);
+    nerf::MatrixXf out(in.rows(), 4);
+    out.col(0) = act[static_cast<size_t>(a.net.out.sigma_layer)].col(a.net.out.sigma_neuron).cast<float>();
+    out.rightCols(3) = act[static_cast<size_t>(a.net.out.rgb_layer)].middleCols(a.net.out.rgb_neuron, 3).cast<float>();
+    return out;
+  };
+}
+
 FrontendResult convert_graphs(std::vector<ir::Graph> graphs, const std::vector<Eigen::MatrixXd>& calib_inputs,
                               const passes::ConvertSpec& spec, const nlohmann::json& meta) {
   if (graphs.empty() || graphs.size() > 2) fail("convert_graphs: {} networks (expected 1 or 2)", graphs.size());

@@ -6,6 +6,7 @@
 #include "compiler/ir/snn.hpp"
 #include "compiler/passes/calibrate.hpp"
 #include "compiler/passes/convert.hpp"
+#include "workloads/nerf/render.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -27,6 +28,15 @@ struct FrontendResult {
   std::vector<ir::Graph> graphs;  // after mark_spiking
   std::vector<int> folds;
 };
+
+// Eq. 22 MACs per sample of a frontend graph as given (before fold_linear): Σ in × out of its
+// linear layers, the source ANN's work.
+uint64_t graph_macs(const ir::Graph& g);
+
+// Raw outputs (n × 4: σ pre-ReLU, rgb pre-sigmoid) of graphs [coarse(, fine)] through the
+// converter's float64 ANN forward (folded, TCL-clipped): what calibration renders with when the
+// network came from ONNX and there is no native model to evaluate.
+nerf::NetEval graph_eval(const std::vector<ir::Graph>& graphs);
 
 // One graph per network ([0] coarse, [1] fine), calibrated on calib_inputs[k].
 FrontendResult convert_graphs(std::vector<ir::Graph> graphs, const std::vector<Eigen::MatrixXd>& calib_inputs,

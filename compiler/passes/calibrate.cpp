@@ -302,6 +302,14 @@ nlohmann::json to_json(const Calibration& c) {
 
 std::vector<Eigen::MatrixXd> calibration_inputs(const nerf::Model& m, const std::string& data_dir, int downscale,
                                                 int n_rays, int max_samples, uint32_t seed) {
+  return calibration_inputs(m, nerf::ann_eval(m), m.fine ? 2 : 1, data_dir, downscale, n_rays, max_samples, seed);
+}
+
+std::vector<Eigen::MatrixXd> calibration_inputs(const nerf::Model& m, const nerf::NetEval& ann, int nets,
+                                                const std::string& data_dir, int downscale, int n_rays, int max_samples,
+                                                uint32_t seed) {
+  if (nets < 1 || nets > 2 || (m.n_fine > 0 && nets < 2))
+    fail("calibration: {} network(s) for n_fine = {} (fine samples need a fine network)", nets, m.n_fine);
   if (n_rays < 1 || max_samples < 1) fail("calibration: {} rays, {} samples (expected >= 1)", n_rays, max_samples);
   const auto ds = dataset::load_dataset(data_dir, "train", downscale);
   if (ds.size() == 0) fail("{}: the train split has no views", data_dir);
@@ -317,10 +325,8 @@ std::vector<Eigen::MatrixXd> calibration_inputs(const nerf::Model& m, const std:
     o.insert(o.end(), ro, ro + 3);
     d.insert(d.end(), rd, rd + 3);
   }
-  const int nets = m.fine ? 2 : 1;
   std::vector<std::vector<nerf::MatrixXf>> seen(static_cast<size_t>(nets));
   std::mutex mu;
-  const auto ann = nerf::ann_eval(m);
   const nerf::NetEval capture = [&](int net, const nerf::MatrixXf& gx, const nerf::MatrixXf& gd) {
     nerf::MatrixXf x(gx.rows(), gx.cols() + gd.cols());
     x << gx, gd;

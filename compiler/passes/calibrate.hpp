@@ -10,6 +10,7 @@
 // (convert.hpp) then only rescales blocks of this graph.
 #include "compiler/ir/snn.hpp"
 #include "workloads/nerf/model.hpp"
+#include "workloads/nerf/render.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -84,5 +85,10 @@ nlohmann::json to_json(const Calibration& c);
 // to at most `max_samples` rows.
 std::vector<Eigen::MatrixXd> calibration_inputs(const nerf::Model& m, const std::string& data_dir, int downscale,
                                                 int n_rays, int max_samples, uint32_t seed);
+// The same with the networks given as `eval` (n_nets of them, e.g. an ONNX graph through
+// frontends::graph_eval); `settings` supplies only PE, near/far, sample counts and the grid.
+std::vector<Eigen::MatrixXd> calibration_inputs(const nerf::Model& settings, const nerf::NetEval& eval, int n_nets,
+                                                const std::string& data_dir, int downscale, int n_rays, int max_samples,
+                                                uint32_t seed);
 
 }  // namespace spikenerf::passes

@@ -264,6 +264,26 @@ TEST(Frontends, OnnxAndNativeGiveBitIdenticalPrograms) {
   }
 }
 
+TEST(Frontends, GraphEvalOfOnnxMatchesTheTrainerForward) {
+  // `spikenerf convert --onnx` renders its calibration samples through graph_eval; its raw
+  // outputs must be the trained network's (nerf::forward, float) up to float rounding.
+  for (bool relu_feature : {false, true}) {
+    const Net n = small_net(relu_feature);
+    const auto eval = frontends::graph_eval({frontends::graph_from_onnx(export_onnx(n, true, false), n.pe, "m.onnx", "")});
+    const Eigen::MatrixXd x = calib_inputs(n.pe, 64);
+    const nerf::MatrixXf gx = x.leftCols(n.pe.n_x()).cast<float>(), gd = x.rightCols(n.pe.n_d()).cast<float>();
+    const nerf::MatrixXf got = eval(0, gx, gd), want = nerf::forward(n.net, gx, gd);
+    ASSERT_EQ(got.rows(), 64);
+    ASSERT_EQ(got.cols(), 4);
+    EXPECT_LT((got - want).cwiseAbs().maxCoeff(), 1e-4f * (1.f + want.cwiseAbs().maxCoeff())) << relu_feature;
+    EXPECT_GT(want.cwiseAbs().maxCoeff(), 0.1f);  // not trivially zero
+    EXPECT_THAT(error_of([&] { eval(1, gx, gd); }), HasSubstr("network 1 requested, 1 given"));
+  }
+  const Net n = small_net();
+  // Eq. 22 of the unfolded graph is the trainer's count.
+  EXPECT_EQ(frontends::graph_macs(frontends::graph_from_network(n.net, n.pe, "x")), nerf::macs_per_sample(n.net));
+}
+
 TEST(Frontends, OnnxFileLoadsAndRejectsBadInput) {
   const Net n = small_net();
   const auto dir = std::filesystem::temp_directory_path() / "spikenerf_test_onnx";
