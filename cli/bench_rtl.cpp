@@ -3,9 +3,12 @@
 // ratio systemc/rtl is the reason the cycle model exists (target >= 10x). Both count the
 // machine cycles of the run (counters.cycles) and both include their own packet load.
 // Options (--set KEY=VALUE): arch=default (a config of arch/configs, within the verilated
-// model), seed=3, width=40 (max layer width of the random program), T=12, rays=8, spr=16.
+// model), seed=3, width=40 (max layer width of the random program), T=12, rays=8, spr=16;
+// program=FILE.snp runs a compiled program (network 0) instead of the random one, on the same
+// random packet.
 #include "arch/src/spec.hpp"
 #include "cli/bench_registry.hpp"
+#include "compiler/isa/program_io.hpp"
 #include "compiler/isa/random_program.hpp"
 #include "rtl/tb/rtl_backend.hpp"
 #include "sim/common/quantize_inputs.hpp"
@@ -49,7 +52,10 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
   for (const auto& e : a.extra) {
     const auto eq = e.find('=');
     if (eq == std::string::npos) fail("bench rtl: --set '{}': expected KEY=VALUE", e);
-    kv[e.substr(0, eq)] = e.substr(eq + 1);
+    const std::string k = e.substr(0, eq);
+    if (k != "arch" && k != "seed" && k != "width" && k != "T" && k != "rays" && k != "spr" && k != "program")
+      fail("bench rtl: --set '{}': unknown key '{}' (expected arch, seed, width, T, rays, spr or program)", e, k);
+    kv[k] = e.substr(eq + 1);
   }
   const auto num = [&](const char* k, int d) { return kv.count(k) ? std::stoi(kv[k]) : d; };
   const arch::ArchSpec arch = arch::load_arch_named(kv.count("arch") ? kv["arch"] : "default");
@@ -58,7 +64,9 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
   po.max_T = num("T", 12);
   po.nets = 1;
   po.extreme = 0;
-  const isa::Program prog = isa::random_program(static_cast<uint64_t>(num("seed", 3)), po);
+  const std::string file = kv.count("program") ? kv["program"] : "";
+  const isa::Program prog =
+      file.empty() ? isa::random_program(static_cast<uint64_t>(num("seed", 3)), po) : isa::load_program(file);
   const sim::FixedBatch fb = sim::quantize_inputs(
       sim::random_batch(static_cast<uint64_t>(num("seed", 3)), prog, 0, num("rays", 8), num("spr", 16)), prog);
 
@@ -71,6 +79,7 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
   so.check_arch_hash = false;
   sim::SystemcBackend sc(prog, arch, so);
   sim::BackendResult rr, sr;
+  const uint64_t ticks0 = rtl.total_ticks();
   const Speed rs = measure(a.seconds, [&] {
     rr = rtl.run_fixed(fb);
     return rr.counters.cycles;
@@ -79,14 +88,19 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
     sr = sc.run_fixed(fb);
     return sr.counters.cycles;
   });
+  // The RTL also clocks the host DMA (code, descriptors, packet in; results out) that the
+  // machine-cycle counter leaves out: its clock rate is the simulator's raw speed.
+  const double ticks_per_s = static_cast<double>(rtl.total_ticks() - ticks0) / rs.seconds;
   const bool exact = rr.raw == gr.raw && sr.raw == gr.raw;
   const double ratio = ss.cycles_per_s / rs.cycles_per_s;
-  fmt::print("program: random seed {}, {} layers, {} inputs; packet {} samples; arch {}\n", num("seed", 3),
-             prog.nets[0].layers.size(), prog.nets[0].consts.n_inputs, fb.n_samples(), arch.name);
+  const std::string what = file.empty() ? fmt::format("random seed {}", num("seed", 3)) : file;
+  fmt::print("program: {}, {} layers, {} inputs; packet {} samples (seed {}); arch {}\n", what,
+             prog.nets[0].layers.size(), prog.nets[0].consts.n_inputs, fb.n_samples(), num("seed", 3), arch.name);
   fmt::print("cycles per run: rtl {} systemc {} ({})\n", rr.counters.cycles, sr.counters.cycles,
              rr.counters.cycles == sr.counters.cycles ? "equal" : "DIFFERENT");
   fmt::print("outputs bit-identical to golden: {}\n", exact ? "yes" : "NO");
   fmt::print("rtl     : {:>12.0f} cycles/s ({} runs, {:.2f} s)\n", rs.cycles_per_s, rs.runs, rs.seconds);
+  fmt::print("rtl     : {:>12.0f} clock ticks/s incl. host DMA\n", ticks_per_s);
   fmt::print("systemc : {:>12.0f} cycles/s ({} runs, {:.2f} s)\n", ss.cycles_per_s, ss.runs, ss.seconds);
   fmt::print("systemc/rtl speed ratio: {:.1f}x (target >= 10x)\n", ratio);
   if (!a.out_json.empty()) {
@@ -96,7 +110,12 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
                         {"cycles_rtl", rr.counters.cycles},
                         {"cycles_systemc", sr.counters.cycles},
                         {"bit_exact_vs_golden", exact},
+                        {"program", file.empty() ? nlohmann::json(nullptr) : nlohmann::json(file)},
+                        {"seed", num("seed", 3)},
                         {"rtl_cycles_per_s", rs.cycles_per_s},
+                        {"rtl_ticks_per_s", ticks_per_s},
+                        {"rtl_runs", rs.runs},
+                        {"systemc_runs", ss.runs},
                         {"systemc_cycles_per_s", ss.cycles_per_s},
                         {"ratio", ratio}};
     write_file_atomic(a.out_json, j.dump(2) + "\n");
