@@ -37,9 +37,14 @@ def getn(r, path):
     return v if isinstance(v, (int, float)) else None
 
 
+def scene(r):
+    """The sweep's scene name (one dataset may be two scenes with different options), else the dataset's."""
+    return (r.get("point") or {}).get("scene") or r.get("scene")
+
+
 def label(r):
     p = r.get("point") or {}
-    parts = [r.get("scene", "?"), r.get("backend", "?")]
+    parts = [scene(r) or "?", r.get("backend", "?")]
     if p.get("weight_bits"):
         parts.append("w%d" % p["weight_bits"])
     if p.get("arch"):
@@ -53,6 +58,16 @@ def save(fig, out, name, written):
     fig.savefig(path, dpi=110)
     plt.close(fig)
     written.append(path)
+
+
+def finish(ax, xlabel, ylabel, title, legend_size=7):
+    """The common frame of the log-x scatter plots."""
+    ax.set_xscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize=legend_size)
+    ax.grid(alpha=0.3, which="both")
 
 
 def series(records, key_fn, x_fn, y_fn, filt=lambda r: True):
@@ -72,11 +87,11 @@ def ann_psnr(records):
     out = {}
     for r in records:
         if r.get("backend") == "ann":
-            out[r.get("scene")] = r.get("psnr_db")
+            out[scene(r)] = r.get("psnr_db")
     for r in records:
         v = get(r, "ann.psnr_db")
         if v is not None:
-            out.setdefault(r.get("scene"), v)
+            out.setdefault(scene(r), v)
     return out
 
 
@@ -136,14 +151,52 @@ def plot_pareto(records, out, written, key, name, title):
     ann_key = key.replace("snn_", "ann_")
     for r in records:
         if r.get("backend") == "ann" and getn(r, ann_key) is not None:
-            ax.scatter([getn(r, ann_key)], [r.get("psnr_db")], marker="*", s=120, color="k", label="ANN (%s)" % r.get("scene"))
-    ax.set_xscale("log")
-    ax.set_xlabel("energy per render [J] (%s)" % key)
-    ax.set_ylabel("PSNR vs ground truth [dB]")
-    ax.set_title(title)
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3, which="both")
+            ax.scatter([getn(r, ann_key)], [r.get("psnr_db")], marker="*", s=120, color="k", label="ANN (%s)" % scene(r))
+    finish(ax, "energy per render [J] (%s)" % key, "PSNR vs ground truth [dB]", title)
     save(fig, out, name, written)
+
+
+def plot_pareto_ratio(records, out, written):
+    """PSNR against the paper-model energy ratio ANN/SNN (higher is better on both axes), with
+    the acceptance box: loss <= 0.3 dB against the ANN and a ratio above the paper's best."""
+    pts = []
+    for r in records:
+        if r.get("backend") not in SNN:
+            continue
+        q, p = r.get("energy_ratio_paper"), r.get("psnr_db")
+        if q is None or p is None:
+            continue
+        p2 = r.get("point") or {}
+        l = "%s T%s tt%s %s%s" % (r.get("backend"), r.get("T"), r.get("t_temp"), (r.get("coding") or "")[:3],
+                                  (" w%s" % p2["weight_bits"]) if p2.get("weight_bits") else "")
+        pts.append((q, p, l, r.get("coding"), scene(r)))
+    if not pts:
+        return
+    if len({t[4] for t in pts}) > 1:  # several scenes (or settings): name them
+        pts = [(q, p, "%s %s" % (sc, l), c, sc) for q, p, l, c, sc in pts]
+    fig, ax = plt.subplots(figsize=(7.5, 5))
+    for coding, m in (("poisson", "o"), ("deterministic", "s")):
+        sel = [t for t in pts if t[3] == coding]
+        if sel:
+            ax.scatter([t[0] for t in sel], [t[1] for t in sel], s=16, alpha=0.6, marker=m, label="%s coding" % coding)
+    front, best = [], -1e9
+    for q, p, l, _, _ in sorted(pts, key=lambda t: (-t[0], -t[1])):
+        if p > best:
+            front.append((q, p, l))
+            best = p
+    ax.plot([t[0] for t in front], [t[1] for t in front], color="C3", marker="o", label="Pareto frontier")
+    top = max(p for _, p, _ in front)
+    for i, (q, p, l) in enumerate(front):  # label the useful end; alternate sides against overlap
+        if p >= top - 6:
+            ax.annotate(l, (q, p), fontsize=6, xytext=(4, 6 if i % 2 else -10), textcoords="offset points")
+    anns = {v for v in ann_psnr(records).values() if v is not None}
+    for a in sorted(anns):
+        ax.axhline(a, color="k", linewidth=1, label="ANN %.2f dB" % a)
+        ax.axhline(a - 0.3, color="grey", linewidth=1, linestyle="--", label="ANN - 0.3 dB")
+    ax.axvline(PAPER_BEST, color="grey", linewidth=1, linestyle=":", label="paper's best ratio %.2fx" % PAPER_BEST)
+    finish(ax, "energy ratio ANN / SNN (paper model: 3.2 pJ/MAC, 0.1 pJ/AC)", "PSNR vs ground truth [dB]",
+           "PSNR against paper-model energy ratio")
+    save(fig, out, "pareto_ratio_paper.png", written)
 
 
 def plot_latency(records, out, written):
@@ -154,12 +207,7 @@ def plot_latency(records, out, written):
     fig, ax = plt.subplots(figsize=(6, 4))
     for k, v in sorted(s.items()):
         ax.scatter([a for a, _ in v], [b for _, b in v], label=k)
-    ax.set_xscale("log")
-    ax.set_xlabel("frames per second at the spec's clock (modelled)")
-    ax.set_ylabel("PSNR [dB]")
-    ax.set_title("PSNR against throughput")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3, which="both")
+    finish(ax, "frames per second at the spec's clock (modelled)", "PSNR [dB]", "PSNR against throughput")
     save(fig, out, "psnr_vs_fps.png", written)
 
 
@@ -263,6 +311,48 @@ def plot_fidelity(ladder, out, written):
     save(fig, out, "fidelity_ladder.png", written)
 
 
+RUNGS = ("ann", "reference", "golden", "systemc", "rtl")
+
+
+def plot_ladder_rungs(ladder, out, written):
+    """PSNR, energy and simulator speed per rung of the ladder (docs/reports.md)."""
+    groups = {}
+    for row in ladder:
+        if row.get("level") in RUNGS:
+            groups.setdefault(row["point"], {})[row["level"]] = row
+    groups = {k: v for k, v in groups.items() if len(v) >= 2}
+    if not groups:
+        return
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4))
+    xs = list(range(len(RUNGS)))
+    for i, (point, rows) in enumerate(sorted(groups.items())):
+        c = "C%d" % i
+        def line(ax, key, **kw):
+            pts = [(x, rows[r].get(key)) for x, r in zip(xs, RUNGS) if r in rows and rows[r].get(key) is not None]
+            if pts:
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", color=c, **kw)
+        line(axes[0], "psnr_db", label="%s: vs ground truth" % point)
+        line(axes[0], "psnr_vs_ann_db", linestyle="--", label="%s: vs ANN render" % point)
+        line(axes[1], "energy_paper_j", label="%s: paper model" % point)
+        line(axes[1], "energy_j", linestyle="--", label="%s: arch model" % point)
+        line(axes[2], "speed", label=point)
+    for ax in axes:
+        ax.set_xticks(xs)
+        ax.set_xticklabels(RUNGS)
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=6)
+    axes[0].set_ylabel("PSNR [dB]")
+    axes[0].set_title("quality per rung")
+    axes[1].set_yscale("log")
+    axes[1].set_ylabel("energy of the render [J]")
+    axes[1].set_title("energy per rung")
+    axes[2].set_yscale("log")
+    axes[2].set_ylabel("simulated samples / s (wall)")
+    axes[2].set_title("simulator speed")
+    fig.suptitle("Fidelity ladder: ANN float -> reference SNN -> golden -> systemc -> rtl")
+    save(fig, out, "fidelity_ladder_rungs.png", written)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--in", dest="inp", required=True, help="records JSON (array)")
@@ -280,12 +370,14 @@ def main():
     plot_psnr_vs_t(records, a.out, written)
     plot_pareto(records, a.out, written, "energy_j.snn_paper", "pareto_energy_paper.png", "PSNR against energy (paper model)")
     plot_pareto(records, a.out, written, "energy_j.snn_arch", "pareto_energy_arch.png", "PSNR against energy (arch model)")
+    plot_pareto_ratio(records, a.out, written)
     plot_latency(records, a.out, written)
     plot_t_temp(records, a.out, written)
     stacked(records, a.out, written, "energy_j.snn_arch.per_component", "energy_per_component.png", "SNN energy per component (arch model)")
     stacked(records, a.out, written, "energy_j.snn_arch.per_layer", "energy_per_layer.png", "SNN energy per layer (arch model)")
     plot_snn_vs_ann(records, a.out, written)
     plot_fidelity(ladder, a.out, written)
+    plot_ladder_rungs(ladder, a.out, written)
     for w in written:
         print(w)
     return 0

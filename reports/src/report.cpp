@@ -56,10 +56,17 @@ std::string fmt_num(std::optional<double> v, const char* f = "{:.3f}") {
 }
 std::string fmt_sci(std::optional<double> v) { return v ? fmt::format("{:.3g}", *v) : "–"; }
 
+// The sweep's scene name (a spec may render one dataset as two scenes with different options),
+// else the render report's dataset name.
+std::string scene_of(const json& r) {
+  const std::string s = str(r, "point.scene");
+  return s.empty() ? str(r, "scene") : s;
+}
+
 // The ANN's PSNR for a record: its own baseline, else the scene's ann record.
 std::optional<double> ann_psnr(const json& r, const std::map<std::string, double>& ann_by_scene) {
   if (auto v = num(r, "ann.psnr_db")) return v;
-  auto it = ann_by_scene.find(str(r, "scene"));
+  auto it = ann_by_scene.find(scene_of(r));
   if (it != ann_by_scene.end()) return it->second;
   return std::nullopt;
 }
@@ -74,12 +81,12 @@ std::string arch_name(const json& r) {
   return a.empty() ? "–" : fs::path(a).stem().string();
 }
 std::string point_label(const json& r) {
-  return fmt::format("{} {} T={} T_temp={} {} w/v={} {}", str(r, "scene"), str(r, "backend"), str(r, "T"), str(r, "t_temp"),
+  return fmt::format("{} {} T={} T_temp={} {} w/v={} {}", scene_of(r), str(r, "backend"), str(r, "T"), str(r, "t_temp"),
                      str(r, "coding"), bits(r), arch_name(r));
 }
 // The design point without the backend: what the ladder compares across simulators.
 std::string design_key(const json& r) {
-  return fmt::format("{}|T{}|tt{}|{}|{}|{}|{}|{}", str(r, "scene"), str(r, "T"), str(r, "t_temp"), str(r, "coding"), bits(r),
+  return fmt::format("{}|T{}|tt{}|{}|{}|{}|{}|{}", scene_of(r), str(r, "T"), str(r, "t_temp"), str(r, "coding"), bits(r),
                      arch_name(r), str(r, "views"), str(r, "crop"));
 }
 
@@ -212,41 +219,73 @@ std::vector<size_t> pareto_front(const std::vector<json>& recs, const std::strin
   return front;
 }
 
+json LadderRow::to_json() const {
+  return {{"point", point},       {"level", level},     {"speed", speed},         {"psnr_db", psnr_db},
+          {"psnr_vs_ann_db", psnr_vs_ann_db}, {"energy_paper_j", energy_paper_j}, {"cycles", cycles},
+          {"energy_j", energy_j}, {"cycle_err", cycle_err}, {"energy_err", energy_err},
+          {"bit_exact_vs_golden", bit_exact_vs_golden}};
+}
+
 std::vector<LadderRow> fidelity_ladder(const std::vector<json>& recs) {
   std::map<std::string, std::map<std::string, const json*>> groups;
   for (const auto& r : recs) {
     const std::string b = str(r, "backend");
     if (b == "golden" || b == "systemc" || b == "rtl") groups[design_key(r)][b] = &r;
   }
+  // The float rungs, found by what they share with the hardware point.
+  auto view_key = [](const json& r) { return fmt::format("{}|{}|{}", scene_of(r), str(r, "views"), str(r, "crop")); };
+  auto snn_key = [&](const json& r) {
+    return fmt::format("{}|T{}|tt{}|{}", view_key(r), str(r, "T"), str(r, "t_temp"), str(r, "coding"));
+  };
+  std::map<std::string, const json*> ann_at, ref_at;
+  for (const auto& r : recs) {
+    if (str(r, "backend") == "ann") ann_at[view_key(r)] = &r;
+    if (str(r, "backend") == "reference") ref_at[snn_key(r)] = &r;
+  }
   std::vector<LadderRow> rows;
   auto rel = [](std::optional<double> x, std::optional<double> ref) -> json {
     if (!x || !ref || *ref == 0) return nullptr;
     return std::fabs(*x - *ref) / std::fabs(*ref);
   };
+  auto opt_json = [](std::optional<double> v) { return v ? json(*v) : json(nullptr); };
   for (const auto& [key, m] : groups) {
+    if (m.size() < 2) continue;  // one simulator alone is a design point, not a ladder
     const json* rtl = m.count("rtl") ? m.at("rtl") : nullptr;
+    const json& any = *m.begin()->second;
+    const json* arch_src = rtl ? rtl : (m.count("systemc") ? m.at("systemc") : nullptr);
     const auto rc = rtl ? num(*rtl, "cycles") : std::nullopt;
     const auto re = rtl ? num(*rtl, "energy_j.snn_arch") : std::nullopt;
     auto add = [&](const std::string& level, const json& r, std::optional<double> cyc, std::optional<double> en,
-                   std::optional<double> speed) {
+                   std::optional<double> speed, std::optional<double> paper) {
       LadderRow row;
-      row.point = point_label(r);
+      row.point = point_label(any);
       row.level = level;
       row.speed = speed.value_or(0);
-      row.cycles = cyc ? json(*cyc) : json(nullptr);
-      row.energy_j = en ? json(*en) : json(nullptr);
+      row.psnr_db = opt_json(num(r, "psnr_db"));
+      row.psnr_vs_ann_db = level == "ann" ? json(nullptr) : opt_json(num(r, "psnr_vs_ann_db"));
+      row.energy_paper_j = opt_json(paper);
+      row.cycles = opt_json(cyc);
+      row.energy_j = opt_json(en);
       row.cycle_err = rel(cyc, rc);
-      row.energy_err = rel(en, re);
+      row.energy_err = level == "ann" ? json(nullptr) : rel(en, re);
+      if (const json* b = at_path(r, "bit_exact_vs_golden")) row.bit_exact_vs_golden = *b;
       rows.push_back(row);
     };
+    if (auto it = ann_at.find(view_key(any)); it != ann_at.end())
+      add("ann", *it->second, std::nullopt, arch_src ? num(*arch_src, "energy_j.ann_arch") : std::nullopt,
+          num(*it->second, "sim_samples_per_s"), num(*it->second, "energy_j.ann_paper"));
+    if (auto it = ref_at.find(snn_key(any)); it != ref_at.end())
+      add("reference", *it->second, std::nullopt, std::nullopt, num(*it->second, "sim_samples_per_s"),
+          num(*it->second, "energy_j.snn_paper"));
     // analytic: the closed-form estimate from op counts, when the arch fragment provides it.
     for (const char* lvl : {"golden", "systemc", "rtl"}) {
       if (!m.count(lvl)) continue;
       const json& r = *m.at(lvl);
       if (std::string(lvl) == "golden" && (num(r, "analytic.cycles") || num(r, "analytic.energy_j")))
-        add("analytic", r, num(r, "analytic.cycles"), num(r, "analytic.energy_j"), num(r, "analytic.samples_per_s"));
+        add("analytic", r, num(r, "analytic.cycles"), num(r, "analytic.energy_j"), num(r, "analytic.samples_per_s"),
+            std::nullopt);
       const auto cyc = std::string(lvl) == "golden" ? std::nullopt : num(r, "cycles");
-      add(lvl, r, cyc, num(r, "energy_j.snn_arch"), num(r, "sim_samples_per_s"));
+      add(lvl, r, cyc, num(r, "energy_j.snn_arch"), num(r, "sim_samples_per_s"), num(r, "energy_j.snn_paper"));
     }
   }
   return rows;
@@ -258,7 +297,7 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
   make_dirs(out_dir);
   std::sort(recs.begin(), recs.end(), [](const json& a, const json& b) {
     auto k = [](const json& r) {
-      return fmt::format("{}|{:02d}|{:06d}|{:06d}|{}|{}", str(r, "scene"),
+      return fmt::format("{}|{:02d}|{:06d}|{:06d}|{}|{}", scene_of(r),
                          r.value("backend", "") == "ann" ? 0 : (r.value("backend", "") == "reference" ? 1 : 2),
                          r.value("T", 0), r.value("t_temp", 0), bits(r), r.value("backend", ""));
     };
@@ -266,12 +305,12 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
   });
   std::map<std::string, double> ann_by_scene;
   for (const auto& r : recs)
-    if (str(r, "backend") == "ann" && num(r, "psnr_db")) ann_by_scene[str(r, "scene")] = *num(r, "psnr_db");
+    if (str(r, "backend") == "ann" && num(r, "psnr_db")) ann_by_scene[scene_of(r)] = *num(r, "psnr_db");
 
   std::set<std::string> sweeps, scenes;
   for (const auto& r : recs) {
     if (!str(r, "sweep").empty()) sweeps.insert(str(r, "sweep"));
-    scenes.insert(str(r, "scene"));
+    scenes.insert(scene_of(r));
   }
   std::string title = "spikenerf report";
   if (!sweeps.empty()) {
@@ -294,7 +333,7 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
   for (const auto& r : recs) {
     const auto p = num(r, "psnr_db"), a = ann_psnr(r, ann_by_scene);
     const bool snn = kSnn.count(str(r, "backend")) > 0;
-    rows.push_back({str(r, "scene"), str(r, "backend"), snn ? str(r, "T") : "–", snn ? str(r, "t_temp") : "–",
+    rows.push_back({scene_of(r), str(r, "backend"), snn ? str(r, "T") : "–", snn ? str(r, "t_temp") : "–",
                     snn ? str(r, "coding") : "–", bits(r), arch_name(r), fmt_num(p),
                     snn && p && a ? fmt_num(*a - *p) : "–", fmt_num(num(r, "psnr_vs_ann_db")), fmt_num(num(r, "ssim"), "{:.4f}"),
                     fmt_sci(num(r, "ops.ac")), fmt_num(num(r, "energy_ratio_paper")), fmt_num(num(r, "energy_ratio_arch")),
@@ -372,16 +411,24 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
   // Fidelity ladder.
   const auto ladder = fidelity_ladder(recs);
   d.heading(2, "Fidelity ladder");
-  d.para("Each simulator's speed against its cycle and energy error relative to rtl on the same design point (golden is "
-         "functional: it has no cycles).");
+  d.para("The same design point, views and crop through every rung: ANN float, reference SNN (float), golden (fixed "
+         "point), systemc, rtl. PSNR against ground truth and against the ANN's render; energy in the paper's model "
+         "(ANN: Eq. 22 MACs × 3.2 pJ; SNN: Eq. 23 ACs × 0.1 pJ) and in the arch model (the ann row: the ANN "
+         "accelerator on the same samples); each simulator's speed against its cycle and energy error relative to "
+         "rtl (golden is functional: it has no cycles).");
   {
     std::vector<std::vector<std::string>> lr;
     auto pct = [](const json& v) { return v.is_null() ? std::string("–") : fmt::format("{:.3f}%", 100 * v.get<double>()); };
+    auto n3 = [](const json& v) { return v.is_null() ? std::string("–") : fmt::format("{:.3f}", v.get<double>()); };
+    auto sci = [](const json& v) { return v.is_null() ? std::string("–") : fmt::format("{:.3g}", v.get<double>()); };
     for (const auto& row : ladder)
-      lr.push_back({row.point, row.level, fmt_sci(row.speed), row.cycles.is_null() ? "–" : fmt::format("{:.0f}", row.cycles.get<double>()),
-                    pct(row.cycle_err), row.energy_j.is_null() ? "–" : fmt::format("{:.3g}", row.energy_j.get<double>()),
-                    pct(row.energy_err)});
-    d.table({"point", "level", "samples/s", "cycles", "cycle error", "energy J (arch)", "energy error"}, lr);
+      lr.push_back({row.point, row.level, n3(row.psnr_db), n3(row.psnr_vs_ann_db), sci(row.energy_paper_j), sci(row.energy_j),
+                    fmt_sci(row.speed), row.cycles.is_null() ? "–" : fmt::format("{:.0f}", row.cycles.get<double>()),
+                    pct(row.cycle_err), pct(row.energy_err),
+                    row.bit_exact_vs_golden.is_null() ? "–" : (row.bit_exact_vs_golden.get<bool>() ? "yes" : "NO")});
+    d.table({"point", "rung", "PSNR dB", "PSNR vs ANN render dB", "energy J (paper)", "energy J (arch)", "samples/s", "cycles",
+             "cycle error", "arch energy error", "bit-exact vs golden"},
+            lr);
   }
 
   // Plots.
@@ -392,9 +439,7 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
     const std::string rec_path = out_dir + "/records.json", lad_path = out_dir + "/ladder.json";
     write_file_atomic(rec_path, json(recs).dump());
     json lj = json::array();
-    for (const auto& r : ladder)
-      lj.push_back({{"point", r.point}, {"level", r.level}, {"speed", r.speed}, {"cycles", r.cycles}, {"energy_j", r.energy_j},
-                    {"cycle_err", r.cycle_err}, {"energy_err", r.energy_err}});
+    for (const auto& r : ladder) lj.push_back(r.to_json());
     write_file_atomic(lad_path, lj.dump());
     const std::string log = out_dir + "/plot.log";
     fs::remove(log);

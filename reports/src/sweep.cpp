@@ -89,7 +89,8 @@ SweepSpec parse_sweep_spec(const std::string& text, const std::string& name, con
   static const std::set<std::string> known = {"name",      "scenes",      "split",  "views",   "crop",
                                               "downscale", "T",           "t_temp", "coding",  "weight_bits",
                                               "vmem_bits", "arch",        "backend", "lambda", "occupancy",
-                                              "early_stop", "seed",       "compare_golden", "jobs"};
+                                              "early_stop", "seed",       "compare_golden", "jobs",
+                                              "ets",       "packet_rays"};
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
     if (!known.count(k)) fail("{}: unknown key '{}'", name, k);
@@ -126,6 +127,8 @@ SweepSpec parse_sweep_spec(const std::string& text, const std::string& name, con
   if (root["lambda"]) s.lambda = scalar<std::string>(root["lambda"], key("lambda"));
   if (root["occupancy"]) s.occupancy = scalar<std::string>(root["occupancy"], key("occupancy"));
   if (root["early_stop"]) s.early_stop = scalar<std::string>(root["early_stop"], key("early_stop"));
+  if (root["ets"]) s.ets = scalar<std::string>(root["ets"], key("ets"));
+  if (root["packet_rays"]) s.packet_rays = scalar<int>(root["packet_rays"], key("packet_rays"));
   if (root["seed"]) s.seed = scalar<uint32_t>(root["seed"], key("seed"));
   if (root["compare_golden"]) s.compare_golden = scalar<bool>(root["compare_golden"], key("compare_golden"));
   if (root["jobs"]) s.jobs = scalar<int>(root["jobs"], key("jobs"));
@@ -141,6 +144,8 @@ SweepSpec parse_sweep_spec(const std::string& text, const std::string& name, con
     if (b < 8 || b > 32) fail("{}: {} is outside 8..32", key("vmem_bits"), b);
   check_member(s.occupancy, {"on", "off", "auto"}, key("occupancy"));
   check_member(s.early_stop, {"on", "off"}, key("early_stop"));
+  check_member(s.ets, {"epsilon", "tau"}, key("ets"));
+  if (s.packet_rays < 0 || s.packet_rays > 65536) fail("{}: {} is outside 0..65536", key("packet_rays"), s.packet_rays);
   check_member(s.lambda, {"max", "p99.9", "p99.99", "tcl"}, key("lambda"));
   if (s.jobs < 0) fail("{}: must be >= 0", key("jobs"));
   return s;
@@ -403,12 +408,13 @@ PointRunner process_runner(const SweepSpec& spec, const std::string& exe, const 
                                "--early-stop", spec.early_stop};
     if (!spec.views.empty()) a.insert(a.end(), {"--views", spec.views});
     if (!spec.crop.empty()) a.insert(a.end(), {"--crop", spec.crop});
+    if (spec.packet_rays > 0) a.insert(a.end(), {"--packet-rays", std::to_string(spec.packet_rays)});
     if (p.backend == "ann") {
       a.insert(a.end(), {"--model", sc->ann});
     } else {
       a.insert(a.end(), {"--ann", sc->ann, "--coding", p.coding, "--seed", std::to_string(spec.seed)});
       if (p.backend == "reference")
-        a.insert(a.end(), {"--model", snn, "--T", std::to_string(p.T), "--t-temp", std::to_string(p.t_temp)});
+        a.insert(a.end(), {"--model", snn, "--T", std::to_string(p.T), "--t-temp", std::to_string(p.t_temp), "--ets", spec.ets});
       else
         a.insert(a.end(), {"--program", prog, "--arch", p.arch});
       if (spec.compare_golden && (p.backend == "systemc" || p.backend == "rtl")) a.push_back("--compare-golden");

@@ -34,6 +34,8 @@ struct SweepSpec {
   std::vector<std::string> backend{"golden"};
   std::string lambda = "max";
   std::string occupancy = "auto", early_stop = "off";
+  std::string ets = "epsilon";  // reference points: epsilon (paper) or tau (the programs' hardware form)
+  int packet_rays = 0;          // rays per packet; 0 = render's default
   uint32_t seed = 0;
   bool compare_golden = false;  // systemc/rtl points also run golden
   int jobs = 0;                 // parallel points; 0 = every core
