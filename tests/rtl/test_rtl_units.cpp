@@ -353,6 +353,41 @@ TEST(RtlMachine, FifoBackPressureAndManyCores) {
   EXPECT_GT(r.run_fixed(b).counters.stalls.at("fifo_full"), 0u);
 }
 
+// Code the canonical schedule never emits, and inputs at the model's limit (found by
+// scripts/rtl_coverage): a NOP; a second ETS after phase 2, where the samples the first one
+// stopped are inactive and keep their L (docs/isa.md, ETS); 128 = MaxIn inputs on 12 encoder
+// lanes, so the last ENC group reaches past MaxIn (i0 = 120, lanes 8..15 masked).
+TEST(RtlMachine, NopSecondEtsAndInputsAtTheModelLimit) {
+  const uint32_t n_in = static_cast<uint32_t>(rtl::rtl_limits().max_inputs);
+  std::vector<int16_t> w(2 * n_in);
+  for (size_t i = 0; i < w.size(); ++i) w[i] = static_cast<int16_t>((i * 37) % 29) - 9;
+  TinyLayer h{isa::LayerKind::IF, 2, 4, {inputs(0, n_in)}, w, {3, -2}};
+  TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 2)}, {40, 1, 2, 3, 30, 4, 5, 6}, {100, 0, 0, 0}};
+  isa::Program p = tiny_program(n_in, {h, o}, 6, 3, 1, 1, 1, isa::Coding::POISSON, 3000);
+  auto& code = p.nets[0].code;
+  code.insert(code.end() - 1, {isa::Instr{isa::Op::NOP, 0, 0}, isa::Instr{isa::Op::ETS, 1, 0}});
+  isa::validate_program(p, "NopSecondEts");
+  std::vector<num::Rate> in;
+  std::vector<num::Delta> d;
+  for (uint32_t q = 0; q < 6; ++q) {
+    for (uint32_t i = 0; i < n_in; ++i) in.push_back(static_cast<num::Rate>((q * 131 + i * 977) % 2000000) * 1000);
+    d.push_back(static_cast<num::Delta>(q < 3 ? 0 : 4096));  // ray 0 continues, ray 1 stops
+  }
+  const sim::FixedBatch b = fixed_batch(2, 3, static_cast<int>(n_in), in, d);
+  sim::GoldenBackend g(p);
+  const sim::BackendResult gr = g.run_fixed(b);
+  ASSERT_GT(gr.counters.ets_stopped, 0u);
+  ASSERT_GT(gr.counters.ets_continued, 0u);
+  arch::ArchSpec a = arch::load_arch_named("default");
+  a.encoder.lanes = 12;
+  expect_same_as_golden(p, b, a);
+  rtl::RtlBackend r(p, a, no_hash());
+  sim::SystemcOptions so;
+  so.check_arch_hash = false;
+  sim::SystemcBackend sc(p, a, so);
+  EXPECT_EQ(diff_timing_counters(sc.run_fixed(b).counters, r.run_fixed(b).counters), "");
+}
+
 // docs/architecture.md, "RTL and the cycle model": a batch above the packet memory runs as
 // several hardware packets; outputs stay bit-identical and the extra cycles are exactly the
 // re-issued instructions of the extra packets.
