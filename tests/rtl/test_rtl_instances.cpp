@@ -80,27 +80,20 @@ int two_instances(bool destroy_first_built_first) {
   return 0;
 }
 
-TEST(RtlInstances, TwoAliveDestroyedFirstBuiltFirst) {
+// The scenario in a child process that SIGALRM ends if it hangs.
+void expect_exits_cleanly(bool destroy_first_built_first) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {
         alarm(kWatchdogSeconds);
-        std::_Exit(two_instances(true));
+        std::_Exit(two_instances(destroy_first_built_first));
       },
       testing::ExitedWithCode(0), "")
       << "nonzero exit: a run differed from golden; signal 14 (SIGALRM): hung for " << kWatchdogSeconds << " s";
 }
 
-TEST(RtlInstances, TwoAliveDestroyedLastBuiltFirst) {
-  GTEST_FLAG_SET(death_test_style, "threadsafe");
-  EXPECT_EXIT(
-      {
-        alarm(kWatchdogSeconds);
-        std::_Exit(two_instances(false));
-      },
-      testing::ExitedWithCode(0), "")
-      << "nonzero exit: a run differed from golden; signal 14 (SIGALRM): hung for " << kWatchdogSeconds << " s";
-}
+TEST(RtlInstances, TwoAliveDestroyedFirstBuiltFirst) { expect_exits_cleanly(true); }
+TEST(RtlInstances, TwoAliveDestroyedLastBuiltFirst) { expect_exits_cleanly(false); }
 
 }  // namespace
 }  // namespace spikenerf::test
