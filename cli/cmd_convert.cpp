@@ -87,6 +87,7 @@ struct Flags {
   uint32_t seed = 0, calib_seed = 1;
   double tau = 9.210340371976184;
   bool no_custom_norm = false;
+  bool bias_shift = false;
 };
 
 Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibrate λ, normalise, write the SNN file)",
@@ -113,6 +114,8 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                 sub.add_option("--tau", f->tau, "hardware ETS log-transmittance cut")->capture_default_str();
                 sub.add_flag("--no-custom-norm", f->no_custom_norm,
                              "scale inserted γ(x)/γ(d) as the previous layer (Fig. 11 ablation)");
+                sub.add_flag("--bias-shift", f->bias_shift,
+                             "add V_th/(2T) to every IF bias: spike counts round instead of floor (not in the paper)");
                 sub.add_option("--calib-rays", f->rays, "random training rays for calibration")->capture_default_str();
                 sub.add_option("--calib-samples", f->max_samples, "at most this many samples per network")
                     ->capture_default_str();
@@ -132,6 +135,7 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                   spec.seed = F.seed;
                   spec.tau = F.tau;
                   spec.custom_norm = !F.no_custom_norm;
+                  spec.bias_shift = F.bias_shift;
                   ir::SnnModel snn;
                   if (!F.onnx.empty()) {
                     const auto m = onnx_settings(F.model, F.pe, F.near, F.far, F.n_coarse, F.black_bkgd);

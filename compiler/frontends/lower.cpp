@@ -171,6 +171,7 @@ FrontendResult convert_graphs(std::vector<ir::Graph> graphs, const std::vector<E
     const auto a = to_ann_graph(g, k == 0 ? "coarse" : "fine", folds > 0);
     const auto cal = passes::calibrate(a, calib_inputs[k], spec.method, spec.T);
     r.snn.nets.push_back(passes::convert_network(a, cal, spec.custom_norm));
+    if (spec.bias_shift) passes::shift_biases(r.snn.nets.back(), spec.T);
     nlohmann::json cj = passes::to_json(cal);
     cj["folded_feature"] = folds > 0;
     conv.push_back(cj);
@@ -179,6 +180,7 @@ FrontendResult convert_graphs(std::vector<ir::Graph> graphs, const std::vector<E
   }
   r.snn.meta["lambda_method"] = passes::lambda_method_name(spec.method);
   r.snn.meta["custom_norm"] = spec.custom_norm;
+  r.snn.meta["bias_shift"] = spec.bias_shift;
   r.snn.meta["v_th"] = 1.0;
   r.snn.meta["calibration"] = conv;
   return r;

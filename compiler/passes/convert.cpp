@@ -73,6 +73,12 @@ ir::SnnNetwork convert_network(const AnnGraph& ann, const Calibration& cal, bool
   return s;
 }
 
+void shift_biases(ir::SnnNetwork& n, int T) {
+  if (T < 1) fail("convert: bias shift for T = {} (expected T >= 1)", T);
+  for (auto& L : n.layers)
+    if (L.kind == ir::SnnLayerKind::IF) L.b.array() += 0.5 / T;
+}
+
 ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& calib_inputs, const ConvertSpec& spec,
                      ConvertStats* stats) {
   if (spec.T < 1 || spec.t_temp < 1 || spec.t_temp > spec.T)
@@ -95,6 +101,7 @@ ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& c
     const auto g = ann_graph(*nets[k], m.pe, k == 0 ? "coarse" : "fine");
     const auto cal = calibrate(g, calib_inputs[k], spec.method, spec.T);
     out.nets.push_back(convert_network(g, cal, spec.custom_norm));
+    if (spec.bias_shift) shift_biases(out.nets.back(), spec.T);
     st.calib.push_back(cal);
     st.ann_macs.push_back(ann_macs_per_sample(*nets[k]));
     st.snn_synapses.push_back(graph_macs_per_sample(out.nets.back()));
@@ -116,6 +123,7 @@ ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& c
   meta["relu_feature"] = m.coarse.cfg.relu_feature;
   meta["lambda_method"] = lambda_method_name(spec.method);
   meta["custom_norm"] = spec.custom_norm;
+  meta["bias_shift"] = spec.bias_shift;
   meta["v_th"] = 1.0;
   meta["calibration"] = conv;
   if (!m.provenance.is_null()) meta["ann_provenance"] = m.provenance;

@@ -26,10 +26,18 @@ struct ConvertSpec {
   uint32_t seed = 0;
   double tau = 9.210340371976184;  // ln 1e4
   bool custom_norm = true;
+  // Off by default (the paper has no such term). When on, every IF layer's per-step bias gets
+  // + V_th/(2T): over T steps that is V_th/2, the half-threshold start that turns the
+  // integrate-and-fire spike count from floor(Σz/V_th) into round(Σz/V_th), removing the
+  // systematic −½-spike bias per neuron (Deng & Gu 2021, "optimal conversion" shift).
+  bool bias_shift = false;
 };
 
 // Rescales every block of `ann` by the rules above, using the λs of `cal`.
 ir::SnnNetwork convert_network(const AnnGraph& ann, const Calibration& cal, bool custom_norm);
+
+// ConvertSpec::bias_shift for a run of T steps: + V_th/(2T) on every IF layer's bias (V_th = 1).
+void shift_biases(ir::SnnNetwork& n, int T);
 
 // Calibration samples for one network: n × n_inputs encoded [γ(x), γ(d)].
 struct ConvertStats {

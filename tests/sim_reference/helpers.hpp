@@ -1,10 +1,12 @@
 #pragma once
 // Small hand-made networks for the reference-backend tests.
 #include "compiler/ir/snn.hpp"
+#include "compiler/passes/calibrate.hpp"
 #include "sim/backend.hpp"
 #include "workloads/nerf/model.hpp"
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -108,6 +110,21 @@ inline Eigen::MatrixXd inputs(int n, uint32_t seed) {
     }
   }
   return m;
+}
+
+// 1 input → IF (W = 1) → OUT (W = 1, all four outputs): the output is λ·(spike count)/T.
+inline passes::AnnGraph one_if_neuron() {
+  passes::AnnGraph g;
+  g.net.n_inputs = 1;
+  g.net.groups = {{"gx", 0, 1, 1.0}};
+  auto h = layer("h", ir::SnnLayerKind::IF, 1, {in_seg(0, 1)});
+  h.W(0, 0) = 1;
+  auto o = layer("out", ir::SnnLayerKind::OUT, 4, {layer_seg(0, 0, 1)});
+  o.W.setOnes();
+  g.net.layers = {h, o};
+  g.net.out = {1, 0, 1, 1};
+  g.alpha = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  return g;
 }
 
 }  // namespace spikenerf::testing

@@ -165,16 +165,7 @@ TEST(Convert, ConvertedNerfMatchesTheAnnAndTheAblationDoesNot) {
 
 TEST(Calibrate, ActivationAboveLambdaSaturatesAtRateOne) {
   // 1 input → IF (W = 1) → OUT (W = 1), λ = max over x ∈ [0, 0.5] = 0.5.
-  passes::AnnGraph g;
-  g.net.n_inputs = 1;
-  g.net.groups = {{"gx", 0, 1, 1.0}};
-  auto h = layer("h", ir::SnnLayerKind::IF, 1, {in_seg(0, 1)});
-  h.W(0, 0) = 1;
-  auto o = layer("out", ir::SnnLayerKind::OUT, 4, {layer_seg(0, 0, 1)});
-  o.W.setOnes();
-  g.net.layers = {h, o};
-  g.net.out = {1, 0, 1, 1};
-  g.alpha = {kInf, kInf};
+  const auto g = one_if_neuron();
   Eigen::MatrixXd x(51, 1);
   for (int i = 0; i <= 50; ++i) x(i, 0) = 0.01 * i;
   const auto cal = passes::calibrate(g, x, passes::LambdaMethod::MAX, 256);
