@@ -157,45 +157,50 @@ def plot_pareto(records, out, written, key, name, title):
 
 
 def plot_pareto_ratio(records, out, written):
-    """PSNR against the paper-model energy ratio ANN/SNN (higher is better on both axes), with
-    the acceptance box: loss <= 0.3 dB against the ANN and a ratio above the paper's best."""
+    """PSNR change against each point's own ANN baseline (same views and options) versus the
+    paper-model energy ratio ANN/SNN; higher is better on both axes. The acceptance box of
+    issue 8: loss <= 0.3 dB and a ratio above the paper's best."""
     pts = []
     for r in records:
         if r.get("backend") not in SNN:
             continue
-        q, p = r.get("energy_ratio_paper"), r.get("psnr_db")
-        if q is None or p is None:
+        q, p, a = r.get("energy_ratio_paper"), r.get("psnr_db"), get(r, "ann.psnr_db")
+        if q is None or p is None or a is None:
             continue
         p2 = r.get("point") or {}
-        l = "%s T%s tt%s %s%s" % (r.get("backend"), r.get("T"), r.get("t_temp"), (r.get("coding") or "")[:3],
-                                  (" w%s" % p2["weight_bits"]) if p2.get("weight_bits") else "")
-        pts.append((q, p, l, r.get("coding"), scene(r)))
+        l = "T%s tt%s %s%s" % (r.get("T"), r.get("t_temp"), (r.get("coding") or "")[:3],
+                               (" w%s" % p2["weight_bits"]) if p2.get("weight_bits") else "")
+        pts.append((q, p - a, l, r.get("coding"), scene(r)))
     if not pts:
         return
-    if len({t[4] for t in pts}) > 1:  # several scenes (or settings): name them
-        pts = [(q, p, "%s %s" % (sc, l), c, sc) for q, p, l, c, sc in pts]
-    fig, ax = plt.subplots(figsize=(7.5, 5))
-    for coding, m in (("poisson", "o"), ("deterministic", "s")):
-        sel = [t for t in pts if t[3] == coding]
-        if sel:
-            ax.scatter([t[0] for t in sel], [t[1] for t in sel], s=16, alpha=0.6, marker=m, label="%s coding" % coding)
+    scenes = sorted({t[4] for t in pts})
+    fig, ax = plt.subplots(figsize=(8, 5.5))
+    for i, sc in enumerate(scenes):
+        for coding, m in (("poisson", "o"), ("deterministic", "s")):
+            sel = [t for t in pts if t[4] == sc and t[3] == coding]
+            if sel:
+                ax.scatter([t[0] for t in sel], [t[1] for t in sel], s=22, alpha=0.7, marker=m, color="C%d" % i,
+                           label="%s, %s coding" % (sc, coding))
     front, best = [], -1e9
-    for q, p, l, _, _ in sorted(pts, key=lambda t: (-t[0], -t[1])):
-        if p > best:
-            front.append((q, p, l))
-            best = p
-    ax.plot([t[0] for t in front], [t[1] for t in front], color="C3", marker="o", label="Pareto frontier")
-    top = max(p for _, p, _ in front)
-    for i, (q, p, l) in enumerate(front):  # label the useful end; alternate sides against overlap
-        if p >= top - 6:
-            ax.annotate(l, (q, p), fontsize=6, xytext=(4, 6 if i % 2 else -10), textcoords="offset points")
-    anns = {v for v in ann_psnr(records).values() if v is not None}
-    for a in sorted(anns):
-        ax.axhline(a, color="k", linewidth=1, label="ANN %.2f dB" % a)
-        ax.axhline(a - 0.3, color="grey", linewidth=1, linestyle="--", label="ANN - 0.3 dB")
+    for q, d, l, _, sc in sorted(pts, key=lambda t: (-t[0], -t[1])):
+        if d > best:
+            front.append((q, d, l if len(scenes) == 1 else "%s %s" % (sc, l)))
+            best = d
+    ax.plot([t[0] for t in front], [t[1] for t in front], color="C3", linewidth=1, label="Pareto frontier")
+    lo = max(-8.0, min(t[1] for t in pts) - 0.5)
+    below = sum(1 for t in pts if t[1] < lo)
+    for i, (q, d, l) in enumerate(front):
+        if d >= lo:
+            ax.annotate(l, (q, d), fontsize=6, xytext=(4, 5 if i % 2 else -10), textcoords="offset points")
+    ax.axhline(0, color="k", linewidth=1, label="the ANN (each point's own baseline)")
+    ax.axhline(-0.3, color="grey", linewidth=1, linestyle="--", label="ANN - 0.3 dB")
     ax.axvline(PAPER_BEST, color="grey", linewidth=1, linestyle=":", label="paper's best ratio %.2fx" % PAPER_BEST)
-    finish(ax, "energy ratio ANN / SNN (paper model: 3.2 pJ/MAC, 0.1 pJ/AC)", "PSNR vs ground truth [dB]",
-           "PSNR against paper-model energy ratio")
+    ax.fill_between([PAPER_BEST, max(t[0] for t in pts) * 1.2], -0.3, 1.0, color="C2", alpha=0.12,
+                    label="target: loss <= 0.3 dB, ratio > %.2fx" % PAPER_BEST)
+    ax.set_ylim(lo, 1.0)
+    finish(ax, "energy ratio ANN / SNN (paper model: 3.2 pJ/MAC, 0.1 pJ/AC)", "PSNR - ANN PSNR [dB]",
+           "PSNR change against the ANN vs paper-model energy ratio" + (" (%d points below)" % below if below else ""),
+           legend_size=6)
     save(fig, out, "pareto_ratio_paper.png", written)
 
 
@@ -325,17 +330,19 @@ def plot_ladder_rungs(ladder, out, written):
         return
     fig, axes = plt.subplots(1, 3, figsize=(13, 4))
     xs = list(range(len(RUNGS)))
+    one = len(groups) == 1  # one point: it goes in the title, the legends name the series only
     for i, (point, rows) in enumerate(sorted(groups.items())):
         c = "C%d" % i
+        point = "" if one else point + ": "
         def line(ax, key, **kw):
             pts = [(x, rows[r].get(key)) for x, r in zip(xs, RUNGS) if r in rows and rows[r].get(key) is not None]
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], marker="o", color=c, **kw)
-        line(axes[0], "psnr_db", label="%s: vs ground truth" % point)
-        line(axes[0], "psnr_vs_ann_db", linestyle="--", label="%s: vs ANN render" % point)
-        line(axes[1], "energy_paper_j", label="%s: paper model" % point)
-        line(axes[1], "energy_j", linestyle="--", label="%s: arch model" % point)
-        line(axes[2], "speed", label=point)
+        line(axes[0], "psnr_db", label=point + "vs ground truth")
+        line(axes[0], "psnr_vs_ann_db", linestyle="--", label=point + "vs ANN render")
+        line(axes[1], "energy_paper_j", label=point + "paper model")
+        line(axes[1], "energy_j", linestyle="--", label=point + "arch model")
+        line(axes[2], "speed", label=point + "wall-clock speed")
     for ax in axes:
         ax.set_xticks(xs)
         ax.set_xticklabels(RUNGS)
@@ -349,7 +356,8 @@ def plot_ladder_rungs(ladder, out, written):
     axes[2].set_yscale("log")
     axes[2].set_ylabel("simulated samples / s (wall)")
     axes[2].set_title("simulator speed")
-    fig.suptitle("Fidelity ladder: ANN float -> reference SNN -> golden -> systemc -> rtl")
+    fig.suptitle("Fidelity ladder: ANN float -> reference SNN -> golden -> systemc -> rtl" +
+                 ("\n" + next(iter(groups)) if one else ""))
     save(fig, out, "fidelity_ladder_rungs.png", written)
 
 

@@ -13,7 +13,7 @@ MODEL=${MODEL:-workloads/models/spheres.safetensors}
 DATA=${DATA:-data/spheres100}
 BACKEND=${BACKEND:-golden}
 W=${WORK:-/tmp/spikenerf_occupancy}
-OUT=reports/occupancy
+OUT=${OUT:-reports/occupancy}
 mkdir -p "$W" "$OUT/runs"
 # Every row uses one snapshot of the model, even if the file is replaced during the run.
 [ -s "$W/model.safetensors" ] || cp "$MODEL" "$W/model.safetensors"
@@ -36,4 +36,4 @@ for cfg in off:off on:off on:on off:on; do
       --occupancy "$occ" --early-stop "$es" --threads 2 --no-images --quiet \
       --report "$rep"
 done
-python3 "$OUT/summarize.py" "$OUT" "$MODEL" "$SRC_MODEL"
+python3 reports/occupancy/summarize.py "$OUT" "$MODEL" "$SRC_MODEL"

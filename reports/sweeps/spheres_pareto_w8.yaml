@@ -1,6 +1,6 @@
 # spheres_pareto at 8-bit weights (same out folder, view 0, model and options), for T up to 96:
-# enough to show what 8 bits cost (1.6-2 dB at every T/T_temp here; with T_temp = 8 the
-# quantised σ rounds to 0 at the ETS decision and most surface samples stop). Higher T at 8 bits
+# enough to show what 8 bits cost (1.6-2.4 dB at every T/T_temp here; with T_temp = 8 the
+# hardware ETS rule stops 78-86% of the samples, surfaces included). Higher T at 8 bits
 # was left out to stay in the CPU budget.
 #   spikenerf sweep --spec reports/sweeps/spheres_pareto_w8.yaml --out reports/sweeps/spheres_pareto
 name: spheres_pareto
