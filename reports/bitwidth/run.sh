@@ -5,8 +5,10 @@
 # Usage (from the repository root):
 #   reports/bitwidth/run.sh BIN NAME MODEL RES SPLIT VIEWS T
 #   e.g. reports/bitwidth/run.sh build-e/cli/spikenerf spheres workloads/models/spheres.safetensors 100 test 0-1 64
-# BIN must be a binary you just built (a stale mixed build of another folder aborted here once;
-# see reports/golden/README.md). Results go to reports/bitwidth/NAME/.
+# BIN must be a binary built in one piece from the current tree: the earlier default,
+# build-d/cli/spikenerf, linked a reference_backend.o compiled before a ReferenceOptions change
+# with a cmd_render.o compiled after it, and aborted with "free(): invalid pointer".
+# Results go to reports/bitwidth/NAME/.
 set -euo pipefail
 BIN=$1 NAME=$2 MODEL=$3 RES=$4 SPLIT=$5 VIEWS=$6 T=$7
 W=${WORK:-/tmp/spikenerf_bitwidth}
