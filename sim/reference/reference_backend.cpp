@@ -58,8 +58,12 @@ struct ReferenceBackend::Plan {
   int sigma_layer = 0, sigma_neuron = 0, rgb_layer = 0, rgb_neuron = 0;
 };
 
-ReferenceBackend::ReferenceBackend(const ir::SnnModel& m, ReferenceOptions opt)
+ReferenceBackend::ReferenceBackend(const ir::SnnModel& m, ReferenceOptions opt, size_t caller_layout)
     : model_(std::make_shared<const ir::SnnModel>(m)), opt_(std::move(opt)) {
+  const size_t mine = sizeof(ReferenceBackend) * 1024 + sizeof(ReferenceOptions);
+  if (caller_layout != mine)
+    fail("reference: this binary mixes objects built from different versions of sim/reference/reference_backend.hpp "
+         "(caller layout {}, library {}): rebuild it", caller_layout, mine);
   T_ = opt_.T > 0 ? opt_.T : model_->T;
   t_temp_ = opt_.t_temp > 0 ? opt_.t_temp : std::min(model_->t_temp, T_);
   if (T_ < 1 || T_ > 65535) fail("reference: T = {} (expected 1..65535)", T_);

@@ -10,6 +10,7 @@
 #include "compiler/ir/snn.hpp"
 #include "sim/backend.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -50,7 +51,13 @@ struct ReferenceStats {
 
 class ReferenceBackend : public Backend {
  public:
-  ReferenceBackend(const ir::SnnModel& m, ReferenceOptions opt = {});
+  // `caller_layout` is evaluated where the constructor is called, with that translation unit's
+  // view of this header; the constructor compares it with its own and fails instead of writing
+  // past the caller's allocation when a binary links objects built from two versions of this
+  // header (a build racing an edit once linked a stale reference_backend.o: "free(): invalid
+  // pointer" at exit). Callers never pass it.
+  ReferenceBackend(const ir::SnnModel& m, ReferenceOptions opt = {},
+                   size_t caller_layout = sizeof(ReferenceBackend) * 1024 + sizeof(ReferenceOptions));
   std::string name() const override { return "reference"; }
   BackendResult run(const SampleBatch& batch) override { return simulate(batch, nullptr); }
   // The same as run(); `stats` (optional) receives per-step detail.

@@ -7,10 +7,12 @@
 #include "sim/reference/reference_backend.hpp"
 #include "sim/render/renderer.hpp"
 #include "tests/sim_reference/helpers.hpp"
+#include "workloads/io/error.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -108,4 +110,15 @@ TEST(Threads, RendererSharingOneBackendMatchesOneThread) {
     for (int k = 0; k < 3; ++k) EXPECT_EQ(one.pixels[i].rgb[k], many.pixels[i].rgb[k]) << "ray " << i << " channel " << k;
   EXPECT_EQ(one.stats.counters.ac, many.stats.counters.ac);
   EXPECT_EQ(one.stats.t_actual_sum, many.stats.t_actual_sum);
+}
+
+TEST(Threads, MixedHeaderBuildIsAnErrorNotHeapCorruption) {
+  // What a caller compiled against another version of reference_backend.hpp passes.
+  const auto snn = small_snn("poisson");
+  try {
+    sim::ReferenceBackend be(snn, {}, 1);
+    FAIL() << "a layout mismatch must be rejected";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("mixes objects built from different versions"), std::string::npos) << e.what();
+  }
 }
