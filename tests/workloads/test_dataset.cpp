@@ -5,6 +5,8 @@
 #include "workloads/scenes/scene.hpp"
 
 #include <gtest/gtest.h>
+
+#include "tests/workloads/temp_dirs.hpp"
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -20,24 +22,7 @@ using spikenerf::dataset::Camera;
 
 namespace {
 
-// Folders this process made under the temp dir, removed when the suite ends.
-std::vector<std::string>& made() {
-  static std::vector<std::string> m;
-  return m;
-}
-struct Cleanup : ::testing::Environment {
-  void TearDown() override {
-    for (const auto& d : made()) fs::remove_all(d);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const cleanup = ::testing::AddGlobalTestEnvironment(new Cleanup);
-
-std::string temp_dir(const std::string& tag) {
-  const auto p = fs::temp_directory_path() / fmt::format("spikenerf_test_{}_{}", tag, ::getpid());
-  fs::remove_all(p);
-  made().push_back(p.string());
-  return p.string();
-}
+std::string temp_dir(const std::string& tag) { return spikenerf::testing::temp_dir("spikenerf_test", tag, false); }
 
 // The error message of `f`, which must throw spikenerf::Error; "" (a test failure) otherwise.
 template <typename F>

@@ -4,6 +4,8 @@
 #include "workloads/io/image.hpp"
 
 #include <gtest/gtest.h>
+
+#include "tests/workloads/temp_dirs.hpp"
 #include <unistd.h>
 
 #include <cmath>
@@ -14,25 +16,7 @@ using namespace spikenerf;
 
 namespace {
 
-// Folders this process made under the temp dir, removed when the suite ends.
-std::vector<std::string>& made() {
-  static std::vector<std::string> m;
-  return m;
-}
-struct Cleanup : ::testing::Environment {
-  void TearDown() override {
-    for (const auto& d : made()) fs::remove_all(d);
-  }
-};
-[[maybe_unused]] ::testing::Environment* const cleanup = ::testing::AddGlobalTestEnvironment(new Cleanup);
-
-std::string temp_dir(const std::string& tag) {
-  const auto p = fs::temp_directory_path() / fmt::format("spikenerf_img_{}_{}", tag, ::getpid());
-  fs::remove_all(p);
-  fs::create_directories(p);
-  made().push_back(p.string());
-  return p.string();
-}
+std::string temp_dir(const std::string& tag) { return spikenerf::testing::temp_dir("spikenerf_img", tag, true); }
 
 Image pattern(int w, int h, int c, unsigned seed) {
   Image img(w, h, c);
