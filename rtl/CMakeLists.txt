@@ -61,6 +61,16 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   target_include_directories(spikenerf_rtl PUBLIC ${SPIKENERF_SOURCE_DIR}
     PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_link_libraries(spikenerf_rtl PUBLIC spikenerf::sim_golden spikenerf::sim_common spikenerf::arch)
+  # GCC 12 at -O2 with -fsanitize=null miscompiles the null check it adds to Verilated's
+  # thread-local accessors (Verilated::threadContextp(), verilated.h:717/722) when they are
+  # inlined into the harness: the branch to the UBSan handler reuses the flags of the preceding
+  # "is there a TLS init function" test, so a valid thread-local is reported as "member access
+  # within null pointer of type 'struct ThreadLocal'" (RtlEts.*, RtlSpikeFifo.* in the ASan
+  # build). Only the null check, only in the harness, only for that compiler; every other
+  # sanitizer stays on.
+  if(SPIKENERF_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(spikenerf_rtl PRIVATE -fno-sanitize=null)
+  endif()
   list(FILTER rtl_sv EXCLUDE REGEX "snpu_pkg\\.sv$")
   set(_vargs -Wall -O3 --x-assign fast --x-initial fast --trace-fst ${_gargs})
   if(SPIKENERF_RTL_COVERAGE)

@@ -193,7 +193,10 @@ TEST(Dataset, DownscaleUsesTheAreaFilterAndScalesFocal) {
 }
 
 TEST(Dataset, GenerationIsByteIdentical) {
-  const std::string d1 = temp_dir("det1"), d2 = temp_dir("det2");
+  // Both datasets sit in one folder of this test's own, so the ".tmp." scan below sees only
+  // this test's files (scanning the shared temp directory raced with other tests' cleanup).
+  const std::string root = spikenerf::testing::temp_dir("spikenerf_test", "det", true);
+  const std::string d1 = root + "/det1", d2 = root + "/det2";
   dataset::DatasetSpec spec;
   spec.res = 12;
   spec.n_train = 2;
@@ -209,7 +212,7 @@ TEST(Dataset, GenerationIsByteIdentical) {
   spec.seed = 12;
   dataset::write_dataset(*scenes::make_scene("fog"), d2 + "/", spec);  // replaces the old dataset
   EXPECT_NE(read_file(d1 + "/train/r_0.png"), read_file(d2 + "/train/r_0.png"));
-  EXPECT_EQ(temp_files(fs::path(d2).parent_path().string()), 0);
+  EXPECT_EQ(temp_files(root), 0);
   EXPECT_FALSE(fs::exists(d2 + "/.tmp." + std::to_string(::getpid())));
 }
 

@@ -234,9 +234,12 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
   est.threshold = sp.grid_threshold;
   if (!sp.resume.empty()) {
     m = nerf::load_model(sp.resume);
-    if (m.n_coarse != sp.n_coarse || m.n_fine != sp.n_fine || m.preset != sp.preset)
-      fail("train: --resume {}: preset {} n_coarse {} n_fine {} differ from the command line ({}, {}, {})", sp.resume,
-           m.preset, m.n_coarse, m.n_fine, sp.preset, sp.n_coarse, sp.n_fine);
+    if (m.n_fine != sp.n_fine || m.preset != sp.preset)
+      fail("train: --resume {}: preset {} n_fine {} differ from the command line ({}, {})", sp.resume, m.preset,
+           m.n_fine, sp.preset, sp.n_fine);
+    // Nc is a sampling choice, not part of the weights: a resumed leg may sample more densely
+    // (the shipped spheres model was fine-tuned from Nc=64 to Nc=128 this way).
+    m.n_coarse = sp.n_coarse;
   } else {
     m.preset = sp.preset;
     m.pe.lx = sp.pe_lx;
