@@ -2,6 +2,7 @@
 // scene: the loss falls by at least 5× and val PSNR rises above 20 dB. Also checks that the
 // metadata PSNR is reproducible from the saved file and that checkpoints resume.
 #include "workloads/dataset/dataset.hpp"
+#include "workloads/io/error.hpp"
 #include "workloads/nerf/model.hpp"
 #include "workloads/scenes/scene.hpp"
 #include "workloads/train/trainer.hpp"
@@ -85,4 +86,17 @@ TEST(TrainTiny, ResumeContinuesFromCheckpoint) {
   // Same batches, same moments, same grid: the resumed run ends where the full run ended.
   EXPECT_EQ(resumed.model.coarse.rgb.W, full.model.coarse.rgb.W);
   EXPECT_EQ(resumed.model.coarse.alpha, full.model.coarse.alpha);
+
+  // A resumed leg may sample more densely (how the shipped spheres model went from Nc=64 to
+  // 128): it trains on, and the model it returns records the new Nc.
+  auto s3 = s2;
+  s3.n_coarse = 2 * s.n_coarse;
+  const auto denser = train::train(data, s3);
+  EXPECT_EQ(denser.model.n_coarse, 2 * s.n_coarse);
+  ASSERT_EQ(denser.history.size(), 20u);
+  EXPECT_NE(denser.model.coarse.rgb.W, full.model.coarse.rgb.W);
+  // The preset (the weights' shapes) must still match.
+  auto s4 = s2;
+  s4.preset = "small";
+  EXPECT_THROW(train::train(data, s4), Error);
 }
