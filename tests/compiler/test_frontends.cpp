@@ -313,6 +313,16 @@ TEST(Frontends, OnnxFileLoadsAndRejectsBadInput) {
   kv->set_value("/etc/passwd");
   write_file_atomic(path, bad.SerializeAsString());
   EXPECT_THAT(error_of([&] { frontends::load_onnx(path, n.pe); }), HasSubstr("must be a relative path"));
+  // A symlink inside the folder that points out of it (to a file, or a folder) is outside too.
+  std::filesystem::remove(dir / "model" / "evil.bin");
+  std::filesystem::remove(dir / "model" / "up");
+  std::filesystem::create_symlink(dir / "w.bin", dir / "model" / "evil.bin");
+  std::filesystem::create_directory_symlink(dir, dir / "model" / "up");
+  for (const char* loc : {"evil.bin", "up/w.bin", "up/model/../w.bin"}) {
+    kv->set_value(loc);
+    write_file_atomic(path, bad.SerializeAsString());
+    EXPECT_THAT(error_of([&] { frontends::load_onnx(path, n.pe); }), HasSubstr("is outside the model folder")) << loc;
+  }
   std::filesystem::copy_file(dir / "w.bin", dir / "model" / "w.bin", std::filesystem::copy_options::overwrite_existing);
   kv->set_value("w.bin");
   write_file_atomic(path, bad.SerializeAsString());
