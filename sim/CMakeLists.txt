@@ -9,9 +9,10 @@ spikenerf_folder(sim)
 # archive in every executable that links the backend, whatever else it references (an ASan
 # build's test_sim_render otherwise fails to link with "undefined reference to sc_main").
 target_link_options(spikenerf_sim_systemc INTERFACE "LINKER:--undefined=sc_main")
-# GCC 12 inlines SystemC's sc_event_or_list destructor (sc_event.h:605) into the controller's
-# list reset and reports -Wfree-nonheap-object on it: a false positive in the system header.
+# GCC 12 inlines SystemC's sc_event_list::auto_delete (sc_event.h:605, `delete this` behind a
+# flag) into every sc_event_or_list assignment and reports -Wfree-nonheap-object on it: a false
+# positive in the system header. It shows in the controller's list reset and, depending on
+# inlining, in NeuronCore::fin_any(), so it is off for the SystemC units only.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/systemc/controller.cpp
-    TARGET_DIRECTORY spikenerf_sim_systemc PROPERTIES COMPILE_OPTIONS "-Wno-free-nonheap-object")
+  target_compile_options(spikenerf_sim_systemc PRIVATE -Wno-free-nonheap-object)
 endif()
