@@ -75,7 +75,8 @@ struct Flags {
                                        coding = "poisson", cases, eval_split = "test", t_list = "8,16,32,64,128,256,512,1024";
   int downscale = 1, threads = 2, calib_rays = 512;
   uint32_t seed = 0;
-  double tol_db = 0.05;
+  double tol_db = 0.05;       // T_temp rule
+  double mono_tol_db = 0.05;  // "non-decreasing in T within noise" (issue 4, acceptance 2)
   bool bias_shift = false;
   bool shift_column = false;
 };
@@ -213,6 +214,7 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
   sub.add_option("--T-list", f->t_list, "time steps of Tables 1/2")->capture_default_str();
   sub.add_option("--cases", f->cases, "NAME=MODEL,... ANN models for Tables 5/6 (e.g. case_a=a.safetensors)");
   sub.add_option("--tol-db", f->tol_db, "PSNR tolerance of the T_temp rule")->capture_default_str();
+  sub.add_option("--monotone-tol-db", f->mono_tol_db, "noise allowed when checking PSNR non-decreasing in T")->capture_default_str();
   sub.add_flag("--bias-shift", f->bias_shift, "convert with + V_th/(2T) on every IF bias, re-applied for each T (not in the paper)");
   sub.add_flag("--shift-column", f->shift_column,
                "Tables 1/2 also with the bias shift at every T, as extra columns (the rest stays the paper's conversion)");
@@ -262,7 +264,8 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
     J["data"] = F.data;
     J["setup"] = {{"eval_split", F.eval_split}, {"views_eval", ev.views}, {"views_train", tr.views}, {"crop", F.crop.empty() ? "full" : F.crop},
                   {"downscale", F.downscale}, {"width", test.width()}, {"height", test.height()},
-                  {"lambda", F.lambda}, {"coding", F.coding}, {"seed", F.seed}, {"bias_shift", F.bias_shift}, {"preset", ann.preset},
+                  {"lambda", F.lambda}, {"coding", F.coding}, {"seed", F.seed}, {"bias_shift", F.bias_shift}, {"tol_db", F.tol_db},
+                  {"monotone_tol_db", F.mono_tol_db}, {"preset", ann.preset},
                   {"n_coarse", ann.n_coarse}, {"n_fine", ann.n_fine}, {"occupancy_grid", ann.grid.has_value()},
                   {"energy_model", "paper: 3.2 pJ/MAC, 0.1 pJ/AC (Eq. 22, Eq. 23 incl. input spikes, no bias adds)"}};
 
@@ -305,16 +308,16 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
     J["table12"] = t12;
     if (shift_col) {
       bool mono_s = true;
-      for (size_t i = 1; i < psnr_Ts.size(); ++i) mono_s = mono_s && psnr_Ts[i] >= psnr_Ts[i - 1] - F.tol_db;
+      for (size_t i = 1; i < psnr_Ts.size(); ++i) mono_s = mono_s && psnr_Ts[i] >= psnr_Ts[i - 1] - F.mono_tol_db;
       J["table12_bias_shift"] = t12s;
       J["table12_bias_shift_monotone_within_tol"] = mono_s;
     }
     bool monotone = true;
-    for (size_t i = 1; i < psnr_T.size(); ++i) monotone = monotone && psnr_T[i] >= psnr_T[i - 1] - F.tol_db;
+    for (size_t i = 1; i < psnr_T.size(); ++i) monotone = monotone && psnr_T[i] >= psnr_T[i - 1] - F.mono_tol_db;
     J["table12_monotone_within_tol"] = monotone;
     bool monotone_ann = true;
     for (size_t i = 1; i < t12.size(); ++i)
-      monotone_ann = monotone_ann && t12[i]["psnr_vs_ann_db"].get<double>() >= t12[i - 1]["psnr_vs_ann_db"].get<double>() - F.tol_db;
+      monotone_ann = monotone_ann && t12[i]["psnr_vs_ann_db"].get<double>() >= t12[i - 1]["psnr_vs_ann_db"].get<double>() - F.mono_tol_db;
     J["table12_vs_ann_monotone_within_tol"] = monotone_ann;
 
     // Fig. 9: T_temp sweep at T = 256 on train views, then the paper's rule.
@@ -433,7 +436,10 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
       F.scene, F.model, F.data, F.out, F.views_eval, F.views_train, F.crop.empty() ? "" : " --crop " + F.crop,
       F.downscale > 1 ? fmt::format(" --downscale {}", F.downscale) : "", F.bias_shift ? " --bias-shift" : (F.shift_column ? " --shift-column" : ""),
       F.eval_split != defaults.eval_split ? " --eval-split " + F.eval_split : "",
-      F.t_list != defaults.t_list ? " --T-list " + F.t_list : "", F.cases.empty() ? "" : " --cases " + F.cases,
+      (F.t_list != defaults.t_list ? " --T-list " + F.t_list : "") +
+          (F.tol_db != defaults.tol_db ? fmt::format(" --tol-db {}", F.tol_db) : "") +
+          (F.mono_tol_db != defaults.mono_tol_db ? fmt::format(" --monotone-tol-db {}", F.mono_tol_db) : ""),
+      F.cases.empty() ? "" : " --cases " + F.cases,
       J["wall_s"].get<double>());
     if (F.bias_shift)
       P("**Not the paper's conversion:** every IF bias carries + V_th/(2T) for the run's T (`--bias-shift`), so "
@@ -469,12 +475,12 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
       kPaper[2].ets256, kPaper[4].ets256, shift_col ? " | |" : "");
     P("PSNR against ground truth non-decreasing in T within {} dB: **{}**; PSNR against the ANN's image non-decreasing: "
       "**{}**. At T = {} the SNN is {:+.2f} dB from the ANN against ground truth.\n\n",
-      F.tol_db, monotone ? "yes" : "no", monotone_ann ? "yes" : "no", t_list.back(), psnr_T.back() - A.psnr);
+      F.mono_tol_db, monotone ? "yes" : "no", monotone_ann ? "yes" : "no", t_list.back(), psnr_T.back() - A.psnr);
     if (shift_col)
       P("With the bias shift (`--shift-column`: + V_th/(2T) on every IF bias, re-applied for each T; not in the paper, "
         "docs/numerics.md \"Bias shift\"): non-decreasing in T within {} dB: **{}**; at T = {} the SNN is **{:+.2f} dB** "
         "from the ANN against ground truth. Everything below this table uses the paper's conversion.\n\n",
-        F.tol_db, J["table12_bias_shift_monotone_within_tol"].get<bool>() ? "yes" : "no", t_list.back(),
+        F.mono_tol_db, J["table12_bias_shift_monotone_within_tol"].get<bool>() ? "yes" : "no", t_list.back(),
         psnr_Ts.back() - A.psnr);
     if (!monotone && monotone_ann)
       P("The SNN converges to the ANN (the PSNR against the ANN image grows with T); against ground truth it can pass "
@@ -548,7 +554,7 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
       P("\n");
     }
 
-    P("## Figs. 10/11: decodings and the customised normalisation (T = 256, no ETS, test view {})\n\n", one.views[0]);
+    P("## Figs. 10/11: decodings and the customised normalisation (T = 256, no ETS, {} view {})\n\n", F.eval_split, one.views[0]);
     P("| image | PSNR vs GT (dB) | PSNR vs ANN (dB) | file |\n|---|---|---|---|\n");
     P("| ANN | {:.2f} | – | img/ann_v{}.png |\n", A.psnr_views[0], one.views[0]);
     for (const char* n : {"precise", "rate", "membrane"})
