@@ -6,6 +6,7 @@
 
 #include <onnx/onnx_pb.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -183,6 +184,21 @@ class Importer {
       if (x.name() == a) return &x;
     return nullptr;
   }
+  // An index or size given as a constant (stored as double): finite (checked at read), clamped
+  // to ±2^62 before the conversion, since ONNX writes INT64_MAX for "to the end" and a double
+  // that large does not convert to int64 (fuzz_onnx found that cast).
+  static int64_t as_index(double v) { return static_cast<int64_t>(std::clamp(v, -4.6e18, 4.6e18)); }
+  double scalar_input(const onnx::NodeProto& n, int k, int i) {
+    const auto& t = const_of(n, k, i);
+    if (t.v.empty()) fail("{}: input {} '{}' is an empty tensor (expected a scalar)", where(n, k), i, n.input(i));
+    return t.v[0];
+  }
+  int64_t index_input(const onnx::NodeProto& n, int k, int i) { return as_index(scalar_input(n, k, i)); }
+  int64_t index_attr(const onnx::NodeProto& n, int k, const char* a) const {
+    const auto* x = attr(n, a);
+    if (!x || x->ints_size() < 1) fail("{}: attribute '{}' missing or empty", where(n, k), a);
+    return x->ints(0);
+  }
   void last_axis(const onnx::NodeProto& n, int k, int64_t axis) const {
     if (axis != -1 && axis != 1) fail("{}: axis {} (only the feature axis, 1 or -1, is supported)", where(n, k), axis);
   }
@@ -281,8 +297,8 @@ class Importer {
       double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
       if (const auto* a = attr(n, "min")) lo = a->f();
       if (const auto* a = attr(n, "max")) hi = a->f();
-      if (n.input_size() > 1 && !n.input(1).empty()) lo = const_of(n, k, 1).v.at(0);
-      if (n.input_size() > 2 && !n.input(2).empty()) hi = const_of(n, k, 2).v.at(0);
+      if (n.input_size() > 1 && !n.input(1).empty()) lo = scalar_input(n, k, 1);
+      if (n.input_size() > 2 && !n.input(2).empty()) hi = scalar_input(n, k, 2);
       GNode c;
       c.kind = OpKind::CLIP;
       c.name = n.name();
@@ -318,7 +334,7 @@ class Importer {
       std::vector<int64_t> sizes;
       if (const auto* s = attr(n, "split")) sizes.assign(s->ints().begin(), s->ints().end());
       else if (n.input_size() > 1 && !n.input(1).empty())
-        for (double v : const_of(n, k, 1).v) sizes.push_back(static_cast<int64_t>(v));
+        for (double v : const_of(n, k, 1).v) sizes.push_back(as_index(v));
       else
         for (int i = 0; i < n.output_size(); ++i) sizes.push_back(width(x) / n.output_size());
       if (static_cast<int>(sizes.size()) != n.output_size())
@@ -334,15 +350,15 @@ class Importer {
       const int x = node_of(n, k, 0);
       const int64_t w = width(x);
       int64_t start = 0, end = w, axis = -1, step = 1;
-      if (const auto* s = attr(n, "starts")) {  // opset < 10
-        start = s->ints(0);
-        end = attr(n, "ends")->ints(0);
-        if (const auto* ax = attr(n, "axes")) axis = ax->ints(0);
+      if (attr(n, "starts")) {  // opset < 10
+        start = index_attr(n, k, "starts");
+        end = index_attr(n, k, "ends");
+        if (attr(n, "axes")) axis = index_attr(n, k, "axes");
       } else {
-        start = static_cast<int64_t>(const_of(n, k, 1).v.at(0));
-        end = static_cast<int64_t>(std::min(9.2e18, const_of(n, k, 2).v.at(0)));
-        if (n.input_size() > 3 && !n.input(3).empty()) axis = static_cast<int64_t>(const_of(n, k, 3).v.at(0));
-        if (n.input_size() > 4 && !n.input(4).empty()) step = static_cast<int64_t>(const_of(n, k, 4).v.at(0));
+        start = index_input(n, k, 1);
+        end = index_input(n, k, 2);
+        if (n.input_size() > 3 && !n.input(3).empty()) axis = index_input(n, k, 3);
+        if (n.input_size() > 4 && !n.input(4).empty()) step = index_input(n, k, 4);
       }
       last_axis(n, k, axis);
       if (step != 1) fail("{}: step {} (only 1 is supported)", at, step);

@@ -336,5 +336,53 @@ TEST(Frontends, OnnxFileLoadsAndRejectsBadInput) {
   std::filesystem::remove_all(dir);
 }
 
+// fuzz_onnx: a Slice index of INT64_MAX (exact in int64, 2^63 once read as a double) was cast
+// back to int64 out of range (UBSan, compiler/frontends/onnx.cpp). Every index constant is now
+// clamped before the cast, and an empty index tensor or a missing opset-9 attribute is an Error.
+TEST(FuzzRegression, OnnxHugeOrEmptySliceIndicesAreErrors) {
+  const Net n = small_net();
+  const auto good = export_onnx(n, false, true);
+  auto with = [&](const std::string& name, std::vector<int64_t> v) {
+    auto m = good;
+    for (auto& t : *m.mutable_graph()->mutable_initializer())
+      if (t.name() == name) {
+        t.clear_int64_data();
+        t.clear_dims();
+        t.add_dims(static_cast<int64_t>(v.size()));
+        for (auto x : v) t.add_int64_data(x);
+      }
+    return m;
+  };
+  // INT64_MAX as the end means "to the end" (the views slice already says so): the same graph.
+  EXPECT_EQ(frontends::graph_from_onnx(with("e1", {INT64_MAX}), n.pe, "m", "").nodes.size(),
+            frontends::graph_from_onnx(good, n.pe, "m", "").nodes.size());
+  EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(with("s1", {INT64_MAX}), n.pe, "m", ""); }),
+              HasSubstr("empty slice"));
+  EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(with("a1", {INT64_MIN}), n.pe, "m", ""); }),
+              HasSubstr("only the feature axis"));
+  EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(with("s0", {}), n.pe, "m", ""); }),
+              HasSubstr("is an empty tensor"));
+  auto step = good;
+  for (auto& nd : *step.mutable_graph()->mutable_node())
+    if (nd.name() == "/Slice") nd.add_input("st");
+  auto* t = step.mutable_graph()->add_initializer();
+  t->set_name("st");
+  t->set_data_type(onnx::TensorProto::INT64);
+  t->add_dims(1);
+  t->add_int64_data(INT64_MAX);
+  EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(step, n.pe, "m", ""); }), HasSubstr("only 1 is supported"));
+  // Opset-9 Slice (attributes) without "ends".
+  auto old9 = good;
+  for (auto& nd : *old9.mutable_graph()->mutable_node())
+    if (nd.name() == "/Slice") {
+      while (nd.input_size() > 1) nd.mutable_input()->RemoveLast();
+      auto* a = nd.add_attribute();
+      a->set_name("starts");
+      a->set_type(onnx::AttributeProto::INTS);
+      a->add_ints(0);
+    }
+  EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(old9, n.pe, "m", ""); }), HasSubstr("attribute 'ends' missing"));
+}
+
 }  // namespace
 }  // namespace spikenerf
