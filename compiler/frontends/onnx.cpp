@@ -7,6 +7,7 @@
 #include <onnx/onnx_pb.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -80,20 +81,35 @@ class Importer {
     return fmt::format("{}: node {} '{}' ({})", name_, k, n.name(), n.op_type());
   }
 
+  // A non-negative decimal integer (external data offset/length); fuzz_onnx found std::stoll's
+  // own exception escaping here.
+  static int64_t parse_count(const std::string& v, const std::string& at, const char* key) {
+    int64_t x = 0;
+    const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+    if (v.empty() || ec != std::errc() || end != v.data() + v.size() || x < 0)
+      fail("{}: external data {} '{}' is not a non-negative integer", at, key, v);
+    return x;
+  }
+
   std::vector<char> external_bytes(const onnx::TensorProto& t, const std::string& at) const {
     std::string loc;
     int64_t offset = 0, length = -1;
     for (const auto& kv : t.external_data()) {
       if (kv.key() == "location") loc = kv.value();
-      else if (kv.key() == "offset") offset = std::stoll(kv.value());
-      else if (kv.key() == "length") length = std::stoll(kv.value());
+      else if (kv.key() == "offset") offset = parse_count(kv.value(), at, "offset");
+      else if (kv.key() == "length") length = parse_count(kv.value(), at, "length");
     }
     if (dir_.empty()) fail("{}: external data is not allowed here", at);
     namespace fs = std::filesystem;
     const fs::path rel(loc);
     if (loc.empty() || rel.is_absolute()) fail("{}: external data location '{}' must be a relative path", at, loc);
-    const fs::path base = fs::weakly_canonical(fs::path(dir_));
-    const fs::path p = fs::weakly_canonical(base / rel);
+    fs::path base, p;
+    try {
+      base = fs::weakly_canonical(fs::path(dir_));
+      p = fs::weakly_canonical(base / rel);
+    } catch (const fs::filesystem_error& e) {
+      fail("{}: external data location '{}': {}", at, loc, e.what());
+    }
     const auto mm = std::mismatch(base.begin(), base.end(), p.begin(), p.end());
     if (mm.first != base.end()) fail("{}: external data '{}' is outside the model folder {}", at, loc, base.string());
     std::ifstream f(p, std::ios::binary);
@@ -102,7 +118,7 @@ class Importer {
     const int64_t size = f.tellg();
     if (offset < 0 || offset > size) fail("{}: external data offset {} outside {} ({} B)", at, offset, p.string(), size);
     if (length < 0) length = size - offset;
-    if (offset + length > size) fail("{}: external data [{}, {}) outside {} ({} B)", at, offset, offset + length, p.string(), size);
+    if (length > size - offset) fail("{}: external data [{}, {}) outside {} ({} B)", at, offset, offset + length, p.string(), size);
     std::vector<char> b(static_cast<size_t>(length));
     f.seekg(offset);
     f.read(b.data(), length);

@@ -16,6 +16,7 @@
 
 #include <filesystem>
 #include <random>
+#include <tuple>
 
 namespace spikenerf {
 namespace {
@@ -331,6 +332,20 @@ TEST(Frontends, OnnxFileLoadsAndRejectsBadInput) {
   for (const auto& x : g.nodes)
     if (x.name == "/pts_linears.0/Gemm") found = x.W.cwiseAbs().maxCoeff() == 0.0;
   EXPECT_TRUE(found);
+  // Offsets and lengths must be non-negative integers that fit the file (fuzz_onnx found
+  // std::stoll's exception escaping, and offset + length could overflow).
+  for (auto [key, val, msg] : {std::tuple{"offset", "12x", "is not a non-negative integer"},
+                               std::tuple{"offset", "-1", "is not a non-negative integer"},
+                               std::tuple{"length", "99999999999999999999", "is not a non-negative integer"},
+                               std::tuple{"length", "9223372036854775807", "outside"},
+                               std::tuple{"offset", "4096", "outside"}}) {
+    auto m2 = bad;
+    auto* kv2 = m2.mutable_graph()->mutable_initializer(1)->add_external_data();
+    kv2->set_key(key);
+    kv2->set_value(val);
+    write_file_atomic(path, m2.SerializeAsString());
+    EXPECT_THAT(error_of([&] { frontends::load_onnx(path, n.pe); }), HasSubstr(msg)) << key << "=" << val;
+  }
   write_file_atomic(path, "not a protobuf at all \xff\xff\xff");
   EXPECT_THAT(error_of([&] { frontends::load_onnx(path, n.pe); }), HasSubstr("m.onnx"));
   std::filesystem::remove_all(dir);
