@@ -246,6 +246,10 @@ class Importer {
     const std::string at = where(n, k);
     if (!n.domain().empty() && n.domain() != "ai.onnx")
       fail("{}: unsupported op {} of domain '{}' (supported: {})", at, op, n.domain(), kSupported);
+    // Every op below reads output 0, and every op but Constant reads input 0 (fuzz_onnx found a
+    // Relu without inputs reading past the end of the protobuf's input list).
+    if (n.output_size() < 1) fail("{}: the node has no output", at);
+    if (op != "Constant" && n.input_size() < 1) fail("{}: the node has no input", at);
     if (op == "Constant") {
       const auto* v = attr(n, "value");
       if (!v || !v->has_t()) fail("{}: Constant without a tensor 'value'", at);

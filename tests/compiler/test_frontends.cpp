@@ -397,6 +397,18 @@ TEST(FuzzRegression, OnnxHugeOrEmptySliceIndicesAreErrors) {
       a->add_ints(0);
     }
   EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(old9, n.pe, "m", ""); }), HasSubstr("attribute 'ends' missing"));
+  // A node without inputs or outputs (fuzz_onnx: a Relu read input 0 of an empty list).
+  for (const bool drop_inputs : {true, false}) {
+    auto m = good;
+    for (auto& nd : *m.mutable_graph()->mutable_node())
+      if (nd.op_type() == "Relu") {
+        if (drop_inputs) nd.clear_input();
+        else nd.clear_output();
+        break;
+      }
+    EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(m, n.pe, "m", ""); }),
+                HasSubstr(drop_inputs ? "the node has no input" : "the node has no output"));
+  }
 }
 
 }  // namespace
