@@ -118,7 +118,8 @@ class Importer {
     const int64_t size = f.tellg();
     if (offset < 0 || offset > size) fail("{}: external data offset {} outside {} ({} B)", at, offset, p.string(), size);
     if (length < 0) length = size - offset;
-    if (length > size - offset) fail("{}: external data [{}, {}) outside {} ({} B)", at, offset, offset + length, p.string(), size);
+    if (length > size - offset)
+      fail("{}: external data of {} B at offset {} outside {} ({} B)", at, length, offset, p.string(), size);
     std::vector<char> b(static_cast<size_t>(length));
     f.seekg(offset);
     f.read(b.data(), length);
@@ -361,7 +362,7 @@ class Importer {
         fail("{}: {} split sizes for {} outputs", at, sizes.size(), n.output_size());
       int64_t b = 0;
       for (int i = 0; i < n.output_size(); ++i) {
-        if (sizes[static_cast<size_t>(i)] <= 0 || b + sizes[static_cast<size_t>(i)] > width(x))
+        if (sizes[static_cast<size_t>(i)] <= 0 || sizes[static_cast<size_t>(i)] > width(x) - b)
           fail("{}: split sizes exceed the input width {}", at, width(x));
         out(n, i, {slice(n.output(i), x, static_cast<int>(b), static_cast<int>(sizes[static_cast<size_t>(i)]))});
         b += sizes[static_cast<size_t>(i)];

@@ -397,6 +397,19 @@ TEST(FuzzRegression, OnnxHugeOrEmptySliceIndicesAreErrors) {
       a->add_ints(0);
     }
   EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(old9, n.pe, "m", ""); }), HasSubstr("attribute 'ends' missing"));
+  // Split sizes near INT64_MAX (as an attribute, which is not clamped) must not overflow the
+  // running offset.
+  auto split = export_onnx(n, false, false);
+  for (auto& nd : *split.mutable_graph()->mutable_node())
+    if (nd.op_type() == "Split") {
+      while (nd.input_size() > 1) nd.mutable_input()->RemoveLast();
+      auto* a = nd.add_attribute();
+      a->set_name("split");
+      a->set_type(onnx::AttributeProto::INTS);
+      a->add_ints(1);
+      a->add_ints(INT64_MAX);
+    }
+  EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(split, n.pe, "m", ""); }), HasSubstr("split sizes exceed"));
   // A node without inputs or outputs (fuzz_onnx: a Relu read input 0 of an empty list).
   for (const bool drop_inputs : {true, false}) {
     auto m = good;
