@@ -386,29 +386,24 @@ TEST(FuzzRegression, OnnxHugeOrEmptySliceIndicesAreErrors) {
   t->add_dims(1);
   t->add_int64_data(INT64_MAX);
   EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(step, n.pe, "m", ""); }), HasSubstr("only 1 is supported"));
+  // The node named `node` keeps only its data input and gets an INTS attribute instead.
+  auto as_attribute = [](onnx::ModelProto m, const std::string& node, const char* name, std::vector<int64_t> v) {
+    for (auto& nd : *m.mutable_graph()->mutable_node())
+      if (nd.name() == node) {
+        while (nd.input_size() > 1) nd.mutable_input()->RemoveLast();
+        auto* a = nd.add_attribute();
+        a->set_name(name);
+        a->set_type(onnx::AttributeProto::INTS);
+        for (auto x : v) a->add_ints(x);
+      }
+    return m;
+  };
   // Opset-9 Slice (attributes) without "ends".
-  auto old9 = good;
-  for (auto& nd : *old9.mutable_graph()->mutable_node())
-    if (nd.name() == "/Slice") {
-      while (nd.input_size() > 1) nd.mutable_input()->RemoveLast();
-      auto* a = nd.add_attribute();
-      a->set_name("starts");
-      a->set_type(onnx::AttributeProto::INTS);
-      a->add_ints(0);
-    }
-  EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(old9, n.pe, "m", ""); }), HasSubstr("attribute 'ends' missing"));
+  EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(as_attribute(good, "/Slice", "starts", {0}), n.pe, "m", ""); }),
+              HasSubstr("attribute 'ends' missing"));
   // Split sizes near INT64_MAX (as an attribute, which is not clamped) must not overflow the
   // running offset.
-  auto split = export_onnx(n, false, false);
-  for (auto& nd : *split.mutable_graph()->mutable_node())
-    if (nd.op_type() == "Split") {
-      while (nd.input_size() > 1) nd.mutable_input()->RemoveLast();
-      auto* a = nd.add_attribute();
-      a->set_name("split");
-      a->set_type(onnx::AttributeProto::INTS);
-      a->add_ints(1);
-      a->add_ints(INT64_MAX);
-    }
+  const auto split = as_attribute(export_onnx(n, false, false), "/Split", "split", {1, INT64_MAX});
   EXPECT_THAT(error_of([&] { frontends::graph_from_onnx(split, n.pe, "m", ""); }), HasSubstr("split sizes exceed"));
   // A node without inputs or outputs (fuzz_onnx: a Relu read input 0 of an empty list).
   for (const bool drop_inputs : {true, false}) {
