@@ -159,6 +159,13 @@ json run_json(const RunResult& r, size_t n_views) {
   return j;
 }
 
+// Each value at least the previous one minus `tol` (PSNR non-decreasing in T within noise).
+bool non_decreasing(const std::vector<double>& v, double tol) {
+  for (size_t i = 1; i < v.size(); ++i)
+    if (v[i] < v[i - 1] - tol) return false;
+  return true;
+}
+
 std::vector<int> parse_int_list(const std::string& s, const char* flag) {
   std::vector<int> v;
   std::stringstream ss(s);
@@ -307,17 +314,14 @@ Registrar reg("paper", "reproduce the paper's tables and figures (Tables 1/2, 3,
     }
     J["table12"] = t12;
     if (shift_col) {
-      bool mono_s = true;
-      for (size_t i = 1; i < psnr_Ts.size(); ++i) mono_s = mono_s && psnr_Ts[i] >= psnr_Ts[i - 1] - F.mono_tol_db;
       J["table12_bias_shift"] = t12s;
-      J["table12_bias_shift_monotone_within_tol"] = mono_s;
+      J["table12_bias_shift_monotone_within_tol"] = non_decreasing(psnr_Ts, F.mono_tol_db);
     }
-    bool monotone = true;
-    for (size_t i = 1; i < psnr_T.size(); ++i) monotone = monotone && psnr_T[i] >= psnr_T[i - 1] - F.mono_tol_db;
+    const bool monotone = non_decreasing(psnr_T, F.mono_tol_db);
     J["table12_monotone_within_tol"] = monotone;
-    bool monotone_ann = true;
-    for (size_t i = 1; i < t12.size(); ++i)
-      monotone_ann = monotone_ann && t12[i]["psnr_vs_ann_db"].get<double>() >= t12[i - 1]["psnr_vs_ann_db"].get<double>() - F.mono_tol_db;
+    std::vector<double> vs_ann;
+    for (const auto& j : t12) vs_ann.push_back(j["psnr_vs_ann_db"].get<double>());
+    const bool monotone_ann = non_decreasing(vs_ann, F.mono_tol_db);
     J["table12_vs_ann_monotone_within_tol"] = monotone_ann;
 
     // Fig. 9: T_temp sweep at T = 256 on train views, then the paper's rule.
