@@ -13,3 +13,15 @@ spikenerf_test(robustness robustness LINKS spikenerf::reports spikenerf::compile
 if(SPIKENERF_FUZZ)
   add_subdirectory(fuzz)
 endif()
+
+# `spikenerf sweep --slurm` against a real one-node Slurm on this machine (label slurm). The
+# fixture brings it up before the test and stops it after (scripts/slurm-local), so the README's
+# ctest line, and so .ci/run, runs the test with no setup; a Slurm already up is used and left up.
+set(slurm_sh ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep_slurm.sh)
+add_test(NAME slurm_start COMMAND ${slurm_sh} start ${SPIKENERF_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+add_test(NAME slurm_sweep COMMAND ${slurm_sh} run ${SPIKENERF_SOURCE_DIR} ${CMAKE_BINARY_DIR} $<TARGET_FILE:spikenerf>)
+add_test(NAME slurm_stop COMMAND ${slurm_sh} stop ${SPIKENERF_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(slurm_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 120)
+set_tests_properties(slurm_sweep PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300
+                     RESOURCE_LOCK slurm)
+set_tests_properties(slurm_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm TIMEOUT 120)

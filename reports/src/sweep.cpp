@@ -77,7 +77,8 @@ void check_member(const std::string& v, std::initializer_list<const char*> allow
 
 }  // namespace
 
-SweepSpec parse_sweep_spec(const std::string& text, const std::string& name, const std::string& base_dir) {
+SweepSpec parse_sweep_spec(const std::string& text, const std::string& name, const std::string& cwd_base,
+                           const std::string& spec_dir) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -90,12 +91,17 @@ SweepSpec parse_sweep_spec(const std::string& text, const std::string& name, con
                                               "downscale", "T",           "t_temp", "coding",  "weight_bits",
                                               "vmem_bits", "arch",        "backend", "lambda", "occupancy",
                                               "early_stop", "seed",       "compare_golden", "jobs",
-                                              "ets",       "packet_rays"};
+                                              "ets",       "packet_rays", "paths_relative_to"};
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
     if (!known.count(k)) fail("{}: unknown key '{}'", name, k);
   }
   const auto key = [&](const char* k) { return name + ": " + k; };
+  if (root["paths_relative_to"]) s.paths_relative_to = scalar<std::string>(root["paths_relative_to"], key("paths_relative_to"));
+  check_member(s.paths_relative_to, {"cwd", "spec"}, key("paths_relative_to"));
+  if (s.paths_relative_to == "spec" && spec_dir.empty())
+    fail("{}: paths relative to the spec need the spec's folder (this spec has no file)", key("paths_relative_to"));
+  const std::string base_dir = s.paths_relative_to == "spec" ? spec_dir : cwd_base;
   s.name = root["name"] ? scalar<std::string>(root["name"], key("name")) : fs::path(name).stem().string();
   if (!root["scenes"] || !root["scenes"].IsSequence() || root["scenes"].size() == 0)
     fail("{}: 'scenes' must be a non-empty list of {{name, data, ann}}", name);
@@ -151,7 +157,13 @@ SweepSpec parse_sweep_spec(const std::string& text, const std::string& name, con
   return s;
 }
 
-SweepSpec load_sweep_spec(const std::string& path) { return parse_sweep_spec(read_file(path), path, ""); }
+SweepSpec load_sweep_spec(const std::string& path) {
+  return parse_sweep_spec(read_file(path), path, "", spec_folder(path));
+}
+
+std::string spec_folder(const std::string& spec_path) {
+  return fs::absolute(spec_path).lexically_normal().parent_path().string();
+}
 
 std::string SweepPoint::key() const {
   return fmt::format("{}|{}|T{}|tt{}|{}|w{}|v{}|{}", scene, backend, T, t_temp, coding, weight_bits, vmem_bits, arch);
@@ -202,15 +214,15 @@ std::vector<SweepPoint> expand(const SweepSpec& s) {
 // ---------------------------------------------------------------------------------------------
 // Results file
 
-std::set<std::string> repair_and_read_keys(const std::string& path) {
-  std::set<std::string> keys;
-  if (!fs::exists(path)) return keys;
+std::vector<json> read_records(const std::string& path, bool repair) {
+  std::vector<json> recs;
+  if (!fs::exists(path)) return recs;
   std::string text = read_file(path);
   const size_t last_nl = text.rfind('\n');
   const size_t keep = last_nl == std::string::npos ? 0 : last_nl + 1;
   if (keep != text.size()) {
     // A write cut short by a kill: the tail has no newline. Drop it; the point runs again.
-    if (::truncate(path.c_str(), static_cast<off_t>(keep)) != 0)
+    if (repair && ::truncate(path.c_str(), static_cast<off_t>(keep)) != 0)
       fail("{}: cannot cut the torn last line: {}", path, std::strerror(errno));
     text.resize(keep);
   }
@@ -227,6 +239,16 @@ std::set<std::string> repair_and_read_keys(const std::string& path) {
       fail("{}: line {} is not valid JSON ({}); remove it to continue", path, line, ex.what());
     }
     if (!j.is_object() || !j.contains("key") || !j["key"].is_string()) fail("{}: line {} has no \"key\"", path, line);
+    recs.push_back(std::move(j));
+  }
+  return recs;
+}
+
+std::set<std::string> repair_and_read_keys(const std::string& path) {
+  std::set<std::string> keys;
+  size_t line = 0;
+  for (const auto& j : read_records(path, true)) {
+    ++line;
     if (!keys.insert(j["key"].get<std::string>()).second)
       fail("{}: line {} repeats point {}", path, line, j["key"].get<std::string>());
   }
@@ -253,8 +275,11 @@ void append_line(const std::string& path, const std::string& line) {
 SweepStats run_sweep(const SweepSpec& spec, const std::vector<SweepPoint>& points, const std::string& out_dir,
                      const PointRunner& run, bool progress) {
   make_dirs(out_dir);
-  const std::string results = out_dir + "/results.jsonl";
-  const std::string failures = out_dir + "/failures.jsonl";
+  return run_points(spec, points, out_dir + "/results.jsonl", out_dir + "/failures.jsonl", run, progress);
+}
+
+SweepStats run_points(const SweepSpec& spec, const std::vector<SweepPoint>& points, const std::string& results,
+                      const std::string& failures, const PointRunner& run, bool progress) {
   const std::set<std::string> done = repair_and_read_keys(results);
   SweepStats st;
   st.points = points.size();
@@ -298,25 +323,23 @@ SweepStats run_sweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
   return st;
 }
 
-int run_process(const std::vector<std::string>& argv, const std::string& log) {
-  {
-    std::string cmd;
-    for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
-    std::ofstream(log, std::ios::app) << "$ " << cmd << "\n";
-  }
+namespace {
+
+// Forks, sends the child's stdout and stderr to `out` (appended), execs argv, waits.
+int spawn_wait(const std::vector<std::string>& argv, const std::string& out) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid < 0) fail("cannot fork for {}: {}", argv[0], std::strerror(errno));
   if (pid == 0) {
-    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (fd >= 0) {
       ::dup2(fd, 1);
       ::dup2(fd, 2);
       ::close(fd);
     }
-    ::execv(args[0], args.data());
+    ::execvp(args[0], args.data());  // a bare name (sbatch) is looked up on PATH
     _exit(127);
   }
   int status = 0;
@@ -325,6 +348,34 @@ int run_process(const std::vector<std::string>& argv, const std::string& log) {
   if (WIFEXITED(status)) return WEXITSTATUS(status);
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return 1;
+}
+
+}  // namespace
+
+int run_process(const std::vector<std::string>& argv, const std::string& log) {
+  {
+    std::string cmd;
+    for (const auto& a : argv) cmd += (cmd.empty() ? "" : " ") + a;
+    std::ofstream(log, std::ios::app) << "$ " << cmd << "\n";
+  }
+  return spawn_wait(argv, log);
+}
+
+int run_capture(const std::vector<std::string>& argv, std::string& output) {
+  char tmpl[] = "/tmp/spikenerf_cmd_XXXXXX";
+  const int fd = ::mkstemp(tmpl);
+  if (fd < 0) fail("cannot create a temporary file for {}: {}", argv[0], std::strerror(errno));
+  ::close(fd);
+  int rc = 127;
+  try {
+    rc = spawn_wait(argv, tmpl);
+    output = read_file(tmpl);
+  } catch (...) {
+    ::unlink(tmpl);
+    throw;
+  }
+  ::unlink(tmpl);
+  return rc;
 }
 
 namespace {

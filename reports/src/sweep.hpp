@@ -39,12 +39,16 @@ struct SweepSpec {
   uint32_t seed = 0;
   bool compare_golden = false;  // systemc/rtl points also run golden
   int jobs = 0;                 // parallel points; 0 = every core
+  std::string paths_relative_to = "cwd";  // scene paths: relative to the cwd, or to the spec's folder ("spec")
 };
 
-// Parses and validates; unknown keys and bad values fail with the key path. Relative paths in
-// the spec are resolved against `base_dir` (the folder of the spec... or the cwd: see cpp).
-SweepSpec parse_sweep_spec(const std::string& yaml_text, const std::string& name, const std::string& base_dir);
+// Parses and validates; unknown keys and bad values fail with the key path. Relative scene paths
+// are resolved against `cwd_base` ("" = left relative to the cwd), or, when the spec says
+// `paths_relative_to: spec`, against `spec_dir` (the spec file's absolute folder).
+SweepSpec parse_sweep_spec(const std::string& yaml_text, const std::string& name, const std::string& cwd_base,
+                           const std::string& spec_dir = "");
 SweepSpec load_sweep_spec(const std::string& path);
+std::string spec_folder(const std::string& spec_path);  // absolute, normalised
 
 // One design point. Parameters a backend ignores are normalised away (ann: no T/coding/bits/
 // arch; reference: no bits/arch), so the product never runs the same render twice.
@@ -60,6 +64,9 @@ std::vector<SweepPoint> expand(const SweepSpec& s);
 // Cuts a torn last line, checks every other line parses; returns the keys present. Fails on a
 // corrupt line that is not the last, or a duplicate key.
 std::set<std::string> repair_and_read_keys(const std::string& results_path);
+// Every complete line of a results file (each an object with "key"), in file order; a torn last
+// line is ignored, and with `repair` also cut off the file. Fails on a corrupt earlier line.
+std::vector<nlohmann::json> read_records(const std::string& path, bool repair);
 // Appends `line` + '\n' with one write(2) on an O_APPEND descriptor, then fsync.
 void append_line(const std::string& path, const std::string& line);
 
@@ -73,13 +80,18 @@ struct SweepStats {
 // Runs every point not yet in DIR/results.jsonl with `jobs` workers (spec.jobs, 0 = cores).
 SweepStats run_sweep(const SweepSpec& spec, const std::vector<SweepPoint>& points, const std::string& out_dir,
                      const PointRunner& run, bool progress = true);
+// The same with explicit results and failures files (a Slurm task's shard: reports/src/slurm.hpp).
+SweepStats run_points(const SweepSpec& spec, const std::vector<SweepPoint>& points, const std::string& results_path,
+                      const std::string& failures_path, const PointRunner& run, bool progress = true);
 
 // The runner that executes the `spikenerf` binary `exe`: convert (once per scene), compile
 // (once per program), render, with logs in DIR/work/logs.
 PointRunner process_runner(const SweepSpec& spec, const std::string& exe, const std::string& out_dir);
 
-// Runs argv (argv[0] is the program path) with stdout and stderr appended to `log`; returns the
+// Runs argv (argv[0] is the program path, or a name looked up on PATH) with stdout and stderr appended to `log`; returns the
 // exit status (128 + signal when killed).
 int run_process(const std::vector<std::string>& argv, const std::string& log);
+// The same with stdout and stderr returned in `output` (for sbatch, squeue, sacct).
+int run_capture(const std::vector<std::string>& argv, std::string& output);
 
 }  // namespace spikenerf::reports

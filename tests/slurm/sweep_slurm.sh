@@ -1,0 +1,187 @@
+#!/usr/bin/env bash
+# ctest label `slurm` (tests/CMakeLists.txt): `spikenerf sweep --slurm` through a real one-node
+# Slurm that scripts/slurm-local brings up on this machine.
+#
+#   sweep_slurm.sh start SOURCE_DIR BUILD_DIR    fixture setup: scripts/slurm-local start
+#   sweep_slurm.sh stop  SOURCE_DIR BUILD_DIR    fixture cleanup: stops it if `start` started it
+#   sweep_slurm.sh run   SOURCE_DIR BUILD_DIR SPIKENERF
+#
+# `run`: a 6-point sweep (tiny model, 8x8 crop, golden) with --jobs 1 locally and as a Slurm
+# array job; one array task is scancel'ed while its point runs, --collect must name the lost
+# point, --resubmit must finish the sweep, and the merged results must equal the local ones point
+# by point on every deterministic key. Also: the --dry-run script passes `sbatch --test-only`.
+# When Slurm cannot run here (packages missing, not root) the test is skipped (exit 77), except
+# under CI=true, where that is a failure.
+set -euo pipefail
+mode=$1 src=$2 bld=$3
+marker=$bld/slurm_fixture.started
+
+unavailable() {
+  echo "sweep_slurm: $*" >&2
+  if [ "${CI:-}" = true ]; then
+    echo "sweep_slurm: FAIL: CI=true needs a working local Slurm (scripts/bootstrap installs slurm-wlm and munge; run as root)" >&2
+    exit 1
+  fi
+  echo "sweep_slurm: SKIPPED (outside CI; run scripts/bootstrap as root to get slurm-wlm and munge)" >&2
+  exit 77
+}
+
+case $mode in
+  start)
+    rm -f "$marker"
+    if "$src/scripts/slurm-local" status >/dev/null 2>&1; then
+      echo "sweep_slurm: a local Slurm is already up; using it and leaving it up" >&2
+      exit 0
+    fi
+    "$src/scripts/slurm-local" start || unavailable "scripts/slurm-local start failed"
+    touch "$marker"
+    exit 0
+    ;;
+  stop)
+    if [ -f "$marker" ]; then
+      rm -f "$marker"
+      exec "$src/scripts/slurm-local" stop
+    fi
+    exit 0
+    ;;
+  run) ;;
+  *) echo "usage: $0 start|stop|run SOURCE_DIR BUILD_DIR [SPIKENERF]" >&2; exit 2 ;;
+esac
+
+exe=$4
+eval "$("$src/scripts/slurm-local" env)"
+export PATH=$PATH:/usr/sbin
+"$src/scripts/slurm-local" status >/dev/null 2>&1 || unavailable "no local Slurm is up (the slurm_start fixture failed or was skipped)"
+py=/usr/bin/python3
+[ -x "$py" ] || py=python3
+
+w=$bld/slurm_sweep
+rm -rf "$w"
+mkdir -p "$w/in"
+step() { echo "== $*"; }
+fail() { echo "sweep_slurm: FAIL: $*" >&2; exit 1; }
+
+# The inputs next to the spec, named relative to it; every sweep runs from another folder (/),
+# so only `paths_relative_to: spec` finds them.
+"$exe" scene --name spheres --out "$w/in/data" --res 32 --train 8 --val 1 --test 1 >/dev/null 2>&1
+cp "$src/workloads/models/tiny.safetensors" "$w/in/tiny.safetensors"
+cat >"$w/in/spec.yaml" <<YAML
+name: slurm_test
+paths_relative_to: spec
+scenes:
+  - {name: spheres32, data: data, ann: tiny.safetensors}
+split: test
+views: "0"
+crop: "12,12,8,8"
+T: [8, 16, 32]
+coding: [poisson, deterministic]
+backend: [golden]
+YAML
+cd /
+
+step "local reference: --jobs 1"
+"$exe" sweep --spec "$w/in/spec.yaml" --out "$w/local" --jobs 1 --quiet
+
+step "--dry-run script through sbatch --test-only"
+"$exe" sweep --spec "$w/in/spec.yaml" --out "$w/dry" --slurm --dry-run --time 00:05:00 --partition local --array-max 2
+sbatch --test-only "$w/dry/slurm/round-1.sbatch" || fail "sbatch --test-only rejected the --dry-run script"
+[ -z "$(squeue -h -o %i)" ] || fail "--dry-run (or --test-only) queued a job"
+# ... and --test-only does check: a partition this Slurm does not have is refused.
+"$exe" sweep --spec "$w/in/spec.yaml" --out "$w/dry_bad" --slurm --dry-run --partition no_such_partition >/dev/null
+if sbatch --test-only "$w/dry_bad/slurm/round-1.sbatch" 2>/dev/null; then
+  fail "sbatch --test-only accepted a script for a partition that does not exist"
+fi
+
+step "the sweep as a Slurm array job, one task scancel'ed mid-point"
+out=$w/slurm
+"$exe" sweep --spec "$w/in/spec.yaml" --out "$out" --slurm --time 00:05:00
+job=$("$py" -c 'import json,sys; print(json.load(open(sys.argv[1]))["job_id"])' "$out/slurm/round-1.json")
+[ -n "$job" ] || fail "no job id in $out/slurm/round-1.json"
+# Kill the first task caught running a point: Slurm says RUNNING, the point's render log exists
+# (the render has started) and the task's shard has no line yet.
+mapfile -t keys < <("$py" -c 'import json,sys; [print(t[0]) for t in json.load(open(sys.argv[1]))["tasks"]]' "$out/slurm/round-1.json")
+[ "${#keys[@]}" -eq 6 ] || fail "round 1 has ${#keys[@]} tasks (want 6, one point each)"
+key_of() { echo "${keys[$1]}"; }
+safe() { sed 's/[^A-Za-z0-9._-]/_/g' <<<"$1"; }
+killed=
+for _ in $(seq 1 1500); do
+  for t in $(squeue -h -r -j "$job" -t RUNNING -o %K 2>/dev/null); do
+    if [ -e "$out/work/logs/$(safe "$(key_of "$t")").log" ] && [ ! -s "$out/shards/r1-t$t.jsonl" ]; then
+      scancel "${job}_$t"
+      killed=$t
+      break 2
+    fi
+  done
+  sleep 0.02
+done
+[ -n "$killed" ] || fail "never caught an array task of job $job running a point"
+"$exe" sweep --status "$out" --wait --poll 0.3 --quiet
+if [ -s "$out/shards/r1-t$killed.jsonl" ]; then
+  # The point finished between the check and the signal: honest, but then nothing was lost.
+  fail "task $killed finished its point before scancel reached it (a race; re-run the test)"
+fi
+status=$("$exe" sweep --status "$out")
+echo "$status"
+grep -q "ended with points missing: task $killed\|ended with failed points: task $killed" <<<"$status" ||
+  fail "--status does not show task $killed as ended without its point"
+set +e
+collected=$("$exe" sweep --collect "$out")
+rc=$?
+set -e
+echo "$collected"
+[ "$rc" -eq 1 ] || fail "--collect exited $rc with a point lost (want 1)"
+grep -q "5 done" <<<"$collected" || fail "--collect: want 5 of 6 points done"
+grep -qF "$(key_of "$killed")" <<<"$collected" || fail "--collect does not name the killed task's point"
+
+step "--resubmit runs only the lost point"
+"$exe" sweep --resubmit "$out"
+[ -f "$out/slurm/round-2.json" ] || fail "--resubmit wrote no round 2"
+n2=$("$py" -c 'import json,sys; print(sum(len(t) for t in json.load(open(sys.argv[1]))["tasks"]))' "$out/slurm/round-2.json")
+[ "$n2" -eq 1 ] || fail "round 2 has $n2 points (want the 1 lost point)"
+"$exe" sweep --status "$out" --wait --poll 0.3 --quiet
+"$exe" sweep --collect "$out" || fail "--collect after --resubmit is not complete"
+
+step "merged Slurm results against the local --jobs 1 results"
+"$py" - "$w/local" "$out" <<'PY'
+import json, sys
+local_dir, slurm_dir = sys.argv[1], sys.argv[2]
+# Wall-clock measurements differ from run to run; everything else is deterministic.
+TIMING = {"wall_s", "backend_s", "golden_s", "sim_samples_per_s"}
+def norm(v, out):
+    if isinstance(v, dict):
+        return {k: norm(x, out) for k, x in v.items() if k not in TIMING}
+    if isinstance(v, list):
+        return [norm(x, out) for x in v]
+    if isinstance(v, str):  # the program's path lies in each sweep's own folder
+        return v.replace(out + "/", "<OUT>/")
+    return v
+def leaves(v):
+    if isinstance(v, dict): return sum(leaves(x) for x in v.values())
+    if isinstance(v, list): return sum(leaves(x) for x in v) or 1
+    return 1
+def load(d):
+    recs = [json.loads(l) for l in open(d + "/results.jsonl")]
+    return {r["key"]: norm(r, d) for r in recs}, [r["key"] for r in recs]
+a, ka = load(local_dir)
+b, kb = load(slurm_dir)
+for d in (slurm_dir + "/shards",):
+    import os
+    for f in sorted(os.listdir(d)):
+        t = open(os.path.join(d, f)).read()
+        assert t == "" or t.endswith("\n"), f"{f}: a partial last line"
+assert len(a) == 6, f"local sweep has {len(a)} points, want 6"
+assert sorted(a) == sorted(b), f"point sets differ: {sorted(set(a) ^ set(b))}"
+bad = 0
+for k in ka:
+    if a[k] != b[k]:
+        bad += 1
+        diff = [x for x in sorted(set(a[k]) | set(b[k])) if a[k].get(x) != b[k].get(x)]
+        print(f"DIFFERS {k}: keys {diff}")
+for k in ka:
+    for must in ("psnr_db", "ssim", "counters", "energy_j", "samples", "per_view"):
+        assert must in a[k], f"{k}: no {must} in the record"
+n = sum(leaves(a[k]) for k in ka)
+print(f"{len(ka)} points, {n} deterministic values compared, {bad} points differ")
+sys.exit(1 if bad else 0)
+PY
+step "pass"
