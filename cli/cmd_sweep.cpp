@@ -4,11 +4,9 @@
 // With `--slurm` the same points run as a Slurm array job (reports/src/slurm.hpp), each task
 // through the same point runner; `--collect`, `--resubmit` and `--status` work on its folder.
 #include <fmt/core.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
-#include <climits>
 #include <memory>
 #include <set>
 #include <string>
@@ -24,15 +22,9 @@
 namespace spikenerf::cli {
 namespace {
 
-std::string self_exe() {
-  char buf[PATH_MAX];
-  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) fail("sweep: cannot find the spikenerf binary (/proc/self/exe)");
-  return std::string(buf, static_cast<size_t>(n));
-}
-
 struct Args {
   std::string spec, out, collect, resubmit, status;
+  std::vector<std::string> compare;
   int jobs = -1, task = -1, round = 0;
   bool list = false, quiet = false, slurm = false, dry_run = false, wait = false;
   reports::SlurmOptions slurm_opt;
@@ -103,7 +95,7 @@ int run_slurm(const Args& a) {
   }
   // A round written by --dry-run and never submitted is replaced, not kept beside the new one.
   const int round = rs.empty() ? 1 : rs.back().job_id.empty() ? rs.back().round : rs.back().round + 1;
-  return submit(a, a.out, round, a.spec, text, self_exe(), opt, todo, points.size());
+  return submit(a, a.out, round, a.spec, text, reports::this_executable(), opt, todo, points.size());
 }
 
 int run_task(const Args& a) {
@@ -116,7 +108,7 @@ int run_task(const Args& a) {
   const auto pts = reports::task_points(r, s, a.task);
   const std::string shard = reports::shard_path(r.out_dir, round, a.task);
   const auto st = reports::run_points(s, pts, shard, reports::shard_failures_path(r.out_dir, round, a.task),
-                                      reports::process_runner(s, self_exe(), r.out_dir), !a.quiet);
+                                      reports::process_runner(s, reports::this_executable(), r.out_dir), !a.quiet);
   fmt::print("sweep {} round {} task {}: {} points, {} already done, {} ran, {} failed -> {}\n", s.name, round, a.task,
              st.points, st.skipped, st.ran, st.failed, shard);
   return st.failed ? 1 : 0;
@@ -169,6 +161,23 @@ int run_resubmit(const Args& a, const CLI::App& sub) {
              c.missing.size(), points.size());
   const int round = last.job_id.empty() ? last.round : last.round + 1;
   return submit(a, dir, round, last.spec_path, last.spec_text, last.exe, opt, todo, points.size());
+}
+
+// Two result folders point by point (e.g. a local --jobs 1 run and the same sweep on Slurm).
+int run_compare(const std::string& da, const std::string& db) {
+  const reports::Comparison c = reports::compare_results(da, db);
+  for (const auto& k : c.only_a) fmt::print("  only in {}: {}\n", da, k);
+  for (const auto& k : c.only_b) fmt::print("  only in {}: {}\n", db, k);
+  for (const auto& [k, names] : c.differ) {
+    std::string n;
+    for (const auto& x : names) n += (n.empty() ? "" : ", ") + x;
+    fmt::print("  differs {}: {}\n", k, n);
+  }
+  fmt::print(
+      "sweep --compare: {} points in both, {} deterministic values compared, {} differ, {} + {} in one folder only: "
+      "{}\n",
+      c.points, c.values, c.differ.size(), c.only_a.size(), c.only_b.size(), c.same() ? "identical" : "DIFFERENT");
+  return c.same() ? 0 : 1;
 }
 
 int run_status(const Args& a) {
@@ -238,14 +247,20 @@ Registrar reg(
           sub.add_option("--resubmit", a->resubmit, "submit DIR's failed and missing points again as a new round");
       auto* sta =
           sub.add_option("--status", a->status, "points done/failed/missing and the array tasks' squeue/sacct state");
+      auto* cmp = sub.add_option("--compare", a->compare,
+                                 "compare DIR_A and DIR_B's results.jsonl point by point on every deterministic key "
+                                 "(not wall times; exit 1 if they differ)")
+                      ->expected(2);
       sub.add_flag("--wait", a->wait, "with --status: first wait until no array task of DIR is queued or running");
       sub.add_option("--poll", a->poll_s, "with --status --wait: seconds between squeue polls (default 5)")
           ->check(CLI::Range(0.1, 3600.0));
       col->excludes(res)->excludes(sta)->excludes(task)->excludes(slurm);
       res->excludes(sta)->excludes(task)->excludes(slurm);
       sta->excludes(task)->excludes(slurm);
+      cmp->excludes(col)->excludes(res)->excludes(sta)->excludes(task)->excludes(slurm);
       task->excludes(slurm);
       return [a, &sub]() -> int {
+        if (!a->compare.empty()) return run_compare(a->compare[0], a->compare[1]);
         if (!a->collect.empty()) return run_collect(a->collect);
         if (!a->resubmit.empty()) return run_resubmit(*a, sub);
         if (!a->status.empty()) return run_status(*a);
@@ -261,8 +276,8 @@ Registrar reg(
           for (const auto& p : points) fmt::print("{}\n", p.key());
           return 0;
         }
-        const auto st =
-            reports::run_sweep(s, points, a->out, reports::process_runner(s, self_exe(), a->out), !a->quiet);
+        const auto st = reports::run_sweep(s, points, a->out,
+                                           reports::process_runner(s, reports::this_executable(), a->out), !a->quiet);
         fmt::print("sweep {}: {} points, {} already done, {} ran, {} failed -> {}/results.jsonl\n", s.name, st.points,
                    st.skipped, st.ran, st.failed, a->out);
         if (st.failed) fmt::print("  failures: {}/failures.jsonl (re-run the same command to retry them)\n", a->out);

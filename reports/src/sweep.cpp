@@ -211,6 +211,66 @@ std::vector<SweepPoint> expand(const SweepSpec& s) {
   return out;
 }
 
+json deterministic_record(const json& rec, const std::string& out_dir) {
+  static const std::set<std::string> timing = {"wall_s", "backend_s", "golden_s", "sim_samples_per_s"};
+  const std::string prefix = out_dir + "/";
+  if (rec.is_object()) {
+    json o = json::object();
+    for (const auto& [k, v] : rec.items())
+      if (!timing.count(k)) o[k] = deterministic_record(v, out_dir);
+    return o;
+  }
+  if (rec.is_array()) {
+    json a = json::array();
+    for (const auto& v : rec) a.push_back(deterministic_record(v, out_dir));
+    return a;
+  }
+  if (rec.is_string()) {
+    std::string t = rec.get<std::string>();
+    for (size_t p = t.find(prefix); p != std::string::npos; p = t.find(prefix, p + 6)) t.replace(p, prefix.size(), "<OUT>/");
+    return t;
+  }
+  return rec;
+}
+
+namespace {
+size_t leaves(const json& j) {
+  if (!j.is_structured() || j.empty()) return 1;
+  size_t n = 0;
+  for (const auto& v : j) n += leaves(v);
+  return n;
+}
+}  // namespace
+
+Comparison compare_results(const std::string& dir_a, const std::string& dir_b) {
+  auto load = [](const std::string& d) {
+    std::map<std::string, json> m;
+    for (const auto& rec : read_records(d + "/results.jsonl", false))
+      m.emplace(rec["key"].get<std::string>(), deterministic_record(rec, d));
+    return m;
+  };
+  const auto a = load(dir_a), b = load(dir_b);
+  Comparison c;
+  for (const auto& [k, ra] : a) {
+    const auto it = b.find(k);
+    if (it == b.end()) {
+      c.only_a.push_back(k);
+      continue;
+    }
+    ++c.points;
+    c.values += leaves(ra);
+    if (ra == it->second) continue;
+    std::set<std::string> names;
+    for (const auto& [n, v] : ra.items()) names.insert(n);
+    for (const auto& [n, v] : it->second.items()) names.insert(n);
+    for (const auto& n : names)
+      if (!ra.contains(n) || !it->second.contains(n) || ra[n] != it->second[n]) c.differ[k].push_back(n);
+  }
+  for (const auto& [k, rb] : b)
+    if (!a.count(k)) c.only_b.push_back(k);
+  return c;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Results file
 
@@ -417,6 +477,13 @@ class Artifacts {
 };
 
 }  // namespace
+
+std::string this_executable() {
+  std::error_code ec;
+  const fs::path p = fs::read_symlink("/proc/self/exe", ec);
+  if (ec || p.empty()) fail("sweep: cannot find the spikenerf binary (/proc/self/exe): {}", ec.message());
+  return p.string();
+}
 
 PointRunner process_runner(const SweepSpec& spec, const std::string& exe, const std::string& out_dir) {
   auto art = std::make_shared<Artifacts>();

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -60,6 +61,20 @@ struct SweepPoint {
 };
 std::vector<SweepPoint> expand(const SweepSpec& s);
 
+// A record as two runs of the same point must agree on it: without the wall-clock keys
+// (wall_s, backend_s, golden_s, sim_samples_per_s, at any depth) and with `out_dir` + "/" in
+// strings (the program's path) written as "<OUT>/".
+nlohmann::json deterministic_record(const nlohmann::json& rec, const std::string& out_dir);
+
+// DIR_A/results.jsonl against DIR_B/results.jsonl, point by point on deterministic_record().
+struct Comparison {
+  size_t points = 0, values = 0;                            // points in both; leaf values compared
+  std::vector<std::string> only_a, only_b;                  // keys in one file only
+  std::map<std::string, std::vector<std::string>> differ;   // key -> top-level keys that differ
+  bool same() const { return only_a.empty() && only_b.empty() && differ.empty(); }
+};
+Comparison compare_results(const std::string& dir_a, const std::string& dir_b);
+
 // Results file handling (exposed for tests).
 // Cuts a torn last line, checks every other line parses; returns the keys present. Fails on a
 // corrupt line that is not the last, or a duplicate key.
@@ -83,6 +98,9 @@ SweepStats run_sweep(const SweepSpec& spec, const std::vector<SweepPoint>& point
 // The same with explicit results and failures files (a Slurm task's shard: reports/src/slurm.hpp).
 SweepStats run_points(const SweepSpec& spec, const std::vector<SweepPoint>& points, const std::string& results_path,
                       const std::string& failures_path, const PointRunner& run, bool progress = true);
+
+// The running binary's absolute path (/proc/self/exe): the `exe` of process_runner().
+std::string this_executable();
 
 // The runner that executes the `spikenerf` binary `exe`: convert (once per scene), compile
 // (once per program), render, with logs in DIR/work/logs.

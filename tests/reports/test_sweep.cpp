@@ -175,3 +175,53 @@ TEST(SweepResume, SurvivesSigkill) {
   for (const auto& p : pts) EXPECT_TRUE(keys.count(p.key())) << p.key();
   fs::remove_all(dir);
 }
+
+// What two runs of a point must agree on: timing keys go at any depth, the run's own folder in
+// paths becomes <OUT>, every other value stays (so a changed PSNR still shows).
+TEST(SweepCompare, DeterministicRecordDropsTimingAndTheOutFolder) {
+  const json a = {{"key", "k"},        {"psnr_db", 20.5},  {"wall_s", 1.0},
+                  {"backend_s", 0.5},  {"golden_s", 0.1},  {"sim_samples_per_s", 9.0},
+                  {"ann", {{"psnr_db", 21.0}, {"wall_s", 0.2}}},
+                  {"program", "/x/a/work/spheres/prog.snp"}, {"data", "/x/a-data/d"}};
+  json b = a;
+  b["wall_s"] = 2.0;
+  b["ann"]["wall_s"] = 0.3;
+  b["sim_samples_per_s"] = 1.0;
+  b["program"] = "/y/b/work/spheres/prog.snp";
+  const json da = deterministic_record(a, "/x/a"), db = deterministic_record(b, "/y/b");
+  EXPECT_EQ(da, db);
+  EXPECT_EQ(da["program"], "<OUT>/work/spheres/prog.snp");
+  EXPECT_EQ(da["data"], "/x/a-data/d");  // only the folder itself, not a name that starts like it
+  EXPECT_FALSE(da.contains("wall_s"));
+  EXPECT_FALSE(da["ann"].contains("wall_s"));
+  EXPECT_EQ(da["ann"]["psnr_db"], 21.0);
+  b["psnr_db"] = 20.25;
+  EXPECT_NE(deterministic_record(b, "/y/b"), da);
+  b = a;
+  b["ann"]["psnr_db"] = 0;
+  EXPECT_NE(deterministic_record(b, "/x/a"), da);
+}
+
+TEST(SweepCompare, NamesPointsAndKeysThatDiffer) {
+  const std::string da = tmpdir("cmp_a"), db = tmpdir("cmp_b");
+  auto rec = [](const std::string& k, double psnr, double wall, const std::string& dir) {
+    return json{{"key", k}, {"psnr_db", psnr}, {"wall_s", wall}, {"program", dir + "/work/p.snp"}}.dump();
+  };
+  append_line(da + "/results.jsonl", rec("p1", 20, 1, da));
+  append_line(da + "/results.jsonl", rec("p2", 21, 1, da));
+  append_line(da + "/results.jsonl", rec("p3", 22, 1, da));
+  append_line(db + "/results.jsonl", rec("p2", 21, 5, db));  // other order, other wall time
+  append_line(db + "/results.jsonl", rec("p1", 20, 3, db));
+  Comparison c = compare_results(da, db);
+  EXPECT_EQ(c.points, 2u);
+  EXPECT_EQ(c.values, 6u);  // key, psnr_db, program of each
+  EXPECT_TRUE(c.differ.empty());
+  EXPECT_EQ(c.only_a, std::vector<std::string>{"p3"});
+  EXPECT_FALSE(c.same());
+  append_line(db + "/results.jsonl", rec("p3", 22.5, 1, db));
+  c = compare_results(da, db);
+  EXPECT_EQ(c.differ.size(), 1u);
+  EXPECT_EQ(c.differ["p3"], std::vector<std::string>{"psnr_db"});
+  fs::remove_all(da);
+  fs::remove_all(db);
+}

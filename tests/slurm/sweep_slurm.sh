@@ -9,7 +9,8 @@
 # `run`: a 6-point sweep (tiny model, 8x8 crop, golden) with --jobs 1 locally and as a Slurm
 # array job; one array task is scancel'ed while its point runs, --collect must name the lost
 # point, --resubmit must finish the sweep, and the merged results must equal the local ones point
-# by point on every deterministic key. Also: the --dry-run script passes `sbatch --test-only`.
+# by point on every deterministic key (`sweep --compare`, reports::compare_results). Also: the
+# --dry-run script passes `sbatch --test-only`.
 # When Slurm cannot run here (packages missing, not root) the test is skipped (exit 77), except
 # under CI=true, where that is a failure.
 set -euo pipefail
@@ -142,46 +143,12 @@ n2=$("$py" -c 'import json,sys; print(sum(len(t) for t in json.load(open(sys.arg
 "$exe" sweep --collect "$out" || fail "--collect after --resubmit is not complete"
 
 step "merged Slurm results against the local --jobs 1 results"
-"$py" - "$w/local" "$out" <<'PY'
-import json, sys
-local_dir, slurm_dir = sys.argv[1], sys.argv[2]
-# Wall-clock measurements differ from run to run; everything else is deterministic.
-TIMING = {"wall_s", "backend_s", "golden_s", "sim_samples_per_s"}
-def norm(v, out):
-    if isinstance(v, dict):
-        return {k: norm(x, out) for k, x in v.items() if k not in TIMING}
-    if isinstance(v, list):
-        return [norm(x, out) for x in v]
-    if isinstance(v, str):  # the program's path lies in each sweep's own folder
-        return v.replace(out + "/", "<OUT>/")
-    return v
-def leaves(v):
-    if isinstance(v, dict): return sum(leaves(x) for x in v.values())
-    if isinstance(v, list): return sum(leaves(x) for x in v) or 1
-    return 1
-def load(d):
-    recs = [json.loads(l) for l in open(d + "/results.jsonl")]
-    return {r["key"]: norm(r, d) for r in recs}, [r["key"] for r in recs]
-a, ka = load(local_dir)
-b, kb = load(slurm_dir)
-for d in (slurm_dir + "/shards",):
-    import os
-    for f in sorted(os.listdir(d)):
-        t = open(os.path.join(d, f)).read()
-        assert t == "" or t.endswith("\n"), f"{f}: a partial last line"
-assert len(a) == 6, f"local sweep has {len(a)} points, want 6"
-assert sorted(a) == sorted(b), f"point sets differ: {sorted(set(a) ^ set(b))}"
-bad = 0
-for k in ka:
-    if a[k] != b[k]:
-        bad += 1
-        diff = [x for x in sorted(set(a[k]) | set(b[k])) if a[k].get(x) != b[k].get(x)]
-        print(f"DIFFERS {k}: keys {diff}")
-for k in ka:
-    for must in ("psnr_db", "ssim", "counters", "energy_j", "samples", "per_view"):
-        assert must in a[k], f"{k}: no {must} in the record"
-n = sum(leaves(a[k]) for k in ka)
-print(f"{len(ka)} points, {n} deterministic values compared, {bad} points differ")
-sys.exit(1 if bad else 0)
-PY
+for f in "$out"/shards/*.jsonl; do
+  [ ! -s "$f" ] || [ "$(tail -c1 "$f" | od -An -c | tr -d ' ')" = '\n' ] || fail "$f ends in a partial line"
+done
+cmp=$("$exe" sweep --compare "$w/local" "$out") || { echo "$cmp"; fail "the Slurm results differ from --jobs 1"; }
+echo "$cmp"
+grep -q "^sweep --compare: 6 points in both" <<<"$cmp" || fail "want 6 points in both result files"
+values=$(sed -n "s/.*in both, \([0-9]*\) deterministic values.*/\1/p" <<<"$cmp")
+[ "${values:-0}" -ge 600 ] || fail "only ${values:-0} values compared for 6 points (a render report has well over 100)"
 step "pass"

@@ -1,0 +1,118 @@
+// `spikenerf bench sweep`: a 24-point sweep (tiny model, spheres 32x32, golden, T x coding x
+// weight bits on a crop) run with --jobs 1 (the baseline) and then with --jobs N (default 2) in
+// the same run, each from an empty folder; prints both wall times, their ratio, the CPU time of
+// each (the point processes' and this process's), and whether the two result files agree point
+// by point on every deterministic key (reports::compare_results). Exit 1 if they do not.
+#include <fmt/core.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli/bench_common.hpp"
+#include "cli/bench_registry.hpp"
+#include "reports/src/sweep.hpp"
+#include "workloads/dataset/dataset.hpp"
+#include "workloads/io/atomic_file.hpp"
+#include "workloads/io/error.hpp"
+#include "workloads/scenes/scene.hpp"
+
+namespace spikenerf::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+double cpu_s() {
+  double t = 0;
+  for (int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    ::getrusage(who, &u);
+    t += static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  return t;
+}
+
+struct Run {
+  double wall_s = 0, cpu_s = 0;
+  size_t ran = 0, failed = 0;
+};
+
+Run run_once(const reports::SweepSpec& spec, const std::string& out) {
+  const auto points = reports::expand(spec);
+  const double c0 = cpu_s();
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto st =
+      reports::run_sweep(spec, points, out, reports::process_runner(spec, reports::this_executable(), out), true);
+  Run r;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.cpu_s = cpu_s() - c0;
+  r.ran = st.ran;
+  r.failed = st.failed;
+  return r;
+}
+
+int run(const BenchArgs& args) {
+  const BenchOptions o("sweep", args.extra);
+  const int jobs = o.get_int("jobs", 2);
+  const std::string model = o.get("model", std::string(SPIKENERF_SOURCE_DIR) + "/workloads/models/tiny.safetensors");
+  const std::string crop = o.get("crop", "8,8,16,16");
+  if (jobs < 2) fail("bench sweep: --set jobs={} must be >= 2 (1 is the baseline)", jobs);
+  const fs::path dir = fs::temp_directory_path() / fmt::format("spikenerf_bench_sweep_{}", ::getpid());
+  fs::remove_all(dir);
+  dataset::DatasetSpec ds;
+  ds.res = 32;
+  ds.n_train = 8;
+  ds.n_val = 1;
+  ds.n_test = 1;
+  dataset::write_dataset(*scenes::make_scene("spheres"), (dir / "data").string(), ds);
+  const std::string yaml = fmt::format(
+      "name: bench_sweep\nscenes:\n  - {{name: spheres32, data: {}, ann: {}}}\nsplit: test\nviews: \"0\"\n"
+      "crop: \"{}\"\nT: [8, 16, 32, 64, 128, 256]\ncoding: [poisson, deterministic]\nweight_bits: [8, 16]\n"
+      "backend: [golden]\n",
+      (dir / "data").string(), model, crop);
+  reports::SweepSpec spec = reports::parse_sweep_spec(yaml, "bench_sweep", "");
+  const size_t n = reports::expand(spec).size();
+  spec.jobs = 1;
+  const Run base = run_once(spec, (dir / "jobs1").string());
+  spec.jobs = jobs;
+  const Run par = run_once(spec, (dir / fmt::format("jobs{}", jobs)).string());
+  const reports::Comparison cmp =
+      reports::compare_results((dir / "jobs1").string(), (dir / fmt::format("jobs{}", jobs)).string());
+  const bool same = cmp.same() && cmp.points == n;
+  fs::remove_all(dir);
+
+  fmt::print("bench sweep: {} points (golden, tiny model, crop {}), {} hardware threads\n", n, crop,
+             std::thread::hardware_concurrency());
+  fmt::print("  --jobs 1  {:>8.2f} s wall  {:>8.2f} s CPU  ({} ran, {} failed)\n", base.wall_s, base.cpu_s, base.ran,
+             base.failed);
+  fmt::print("  --jobs {}  {:>8.2f} s wall  {:>8.2f} s CPU  ({} ran, {} failed)\n", jobs, par.wall_s, par.cpu_s,
+             par.ran, par.failed);
+  fmt::print(
+      "  wall ratio jobs{}/jobs1 = {:.3f}, CPU ratio {:.3f}; results {} ({} points, {} values each, {} differ)\n", jobs,
+      par.wall_s / base.wall_s, par.cpu_s / base.cpu_s, same ? "identical on every deterministic key" : "DIFFER",
+      cmp.points, cmp.values, cmp.differ.size());
+  if (!args.out_json.empty())
+    write_file_atomic(args.out_json, json{{"schema", "spikenerf.bench.sweep/1"},
+                                          {"points", n},
+                                          {"jobs", jobs},
+                                          {"jobs1_wall_s", base.wall_s},
+                                          {"jobs1_cpu_s", base.cpu_s},
+                                          {"jobsN_wall_s", par.wall_s},
+                                          {"jobsN_cpu_s", par.cpu_s},
+                                          {"wall_ratio", par.wall_s / base.wall_s},
+                                          {"identical", same}}
+                                             .dump(2) +
+                                         "\n");
+  return same && !base.failed && !par.failed ? 0 : 1;
+}
+
+BenchRegistrar reg("sweep", "a 24-point sweep with --jobs N (default 2) vs --jobs 1 in the same run; identical results",
+                   run);
+
+}  // namespace
+}  // namespace spikenerf::cli
