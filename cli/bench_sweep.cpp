@@ -93,7 +93,7 @@ int run(const BenchArgs& args) {
   fmt::print("  --jobs {}  {:>8.2f} s wall  {:>8.2f} s CPU  ({} ran, {} failed)\n", jobs, par.wall_s, par.cpu_s,
              par.ran, par.failed);
   fmt::print(
-      "  wall ratio jobs{}/jobs1 = {:.3f}, CPU ratio {:.3f}; results {} ({} points, {} values each, {} differ)\n", jobs,
+      "  wall ratio jobs{}/jobs1 = {:.3f}, CPU ratio {:.3f}; results {} ({} points, {} values compared, {} differ)\n", jobs,
       par.wall_s / base.wall_s, par.cpu_s / base.cpu_s, same ? "identical on every deterministic key" : "DIFFER",
       cmp.points, cmp.values, cmp.differ.size());
   if (!args.out_json.empty())
