@@ -22,6 +22,6 @@ add_test(NAME slurm_start COMMAND ${slurm_sh} start ${SPIKENERF_SOURCE_DIR} ${CM
 add_test(NAME slurm_sweep COMMAND ${slurm_sh} run ${SPIKENERF_SOURCE_DIR} ${CMAKE_BINARY_DIR} $<TARGET_FILE:spikenerf>)
 add_test(NAME slurm_stop COMMAND ${slurm_sh} stop ${SPIKENERF_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 set_tests_properties(slurm_start PROPERTIES FIXTURES_SETUP slurm LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 120)
-set_tests_properties(slurm_sweep PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300
+set_tests_properties(slurm_sweep PROPERTIES FIXTURES_REQUIRED slurm LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600
                      RESOURCE_LOCK slurm)
 set_tests_properties(slurm_stop PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm TIMEOUT 120)

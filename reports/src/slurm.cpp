@@ -388,8 +388,9 @@ std::string status_text(const std::vector<SlurmRound>& rs, const Collected& c, c
   for (const auto& r : rs) {
     size_t pts = 0;
     for (const auto& t : r.tasks) pts += t.size();
-    s += fmt::format("round {}: {}, {} tasks, {} points{}\n", r.round,
-                     r.job_id.empty() ? "not submitted" : "job " + r.job_id, r.tasks.size(), pts,
+    s += fmt::format("round {}: {}, {} task{}, {} point{}{}\n", r.round,
+                     r.job_id.empty() ? "not submitted" : "job " + r.job_id, r.tasks.size(),
+                     r.tasks.size() == 1 ? "" : "s", pts, pts == 1 ? "" : "s",
                      r.opt.partition.empty() ? "" : ", partition " + r.opt.partition);
     std::map<std::string, std::vector<int>> by_state;
     for (size_t t = 0; t < r.tasks.size(); ++t) {
