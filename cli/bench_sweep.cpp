@@ -2,9 +2,12 @@
 // weight bits on a crop) run with --jobs 1 (the baseline) and then with --jobs N (default 2) in
 // the same run, each from an empty folder; prints both wall times, their ratio, the CPU time of
 // each (the point processes' and this process's), and whether the two result files agree point
-// by point on every deterministic key (reports::compare_results). Exit 1 if they do not.
+// by point on every deterministic key (reports::compare_results). Exit 1 if they do not. The
+// baseline beside it: the throughput N spinning processes get against 1 in the same run, i.e.
+// the parallel speedup the (shared) machine offers at that moment.
 #include <fmt/core.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -35,6 +38,44 @@ double cpu_s() {
     t += static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
   }
   return t;
+}
+
+// Iterations per second of a spin loop summed over `procs` child processes running for
+// `seconds`: what the machine gives this many workers right now (load from others included).
+double spin_rate(int procs, double seconds) {
+  std::vector<int> fds;
+  std::vector<pid_t> kids;
+  for (int p = 0; p < procs; ++p) {
+    int fd[2];
+    if (::pipe(fd) != 0) fail("bench sweep: pipe failed");
+    const pid_t pid = ::fork();
+    if (pid < 0) fail("bench sweep: fork failed");
+    if (pid == 0) {
+      ::close(fd[0]);
+      volatile uint64_t x = 0;
+      uint64_t n = 0;
+      const auto t0 = std::chrono::steady_clock::now();
+      while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < seconds) {
+        for (int i = 0; i < 100000; ++i) x = x + static_cast<uint64_t>(i);
+        ++n;
+      }
+      const double rate = static_cast<double>(n) / seconds;
+      if (::write(fd[1], &rate, sizeof rate) != static_cast<ssize_t>(sizeof rate)) _exit(1);
+      _exit(0);
+    }
+    ::close(fd[1]);
+    fds.push_back(fd[0]);
+    kids.push_back(pid);
+  }
+  double total = 0;
+  for (size_t i = 0; i < kids.size(); ++i) {
+    double r = 0;
+    if (::read(fds[i], &r, sizeof r) == static_cast<ssize_t>(sizeof r)) total += r;
+    ::close(fds[i]);
+    int st = 0;
+    ::waitpid(kids[i], &st, 0);
+  }
+  return total;
 }
 
 struct Run {
@@ -77,6 +118,8 @@ int run(const BenchArgs& args) {
       (dir / "data").string(), model, crop);
   reports::SweepSpec spec = reports::parse_sweep_spec(yaml, "bench_sweep", "");
   const size_t n = reports::expand(spec).size();
+  // The same-run baseline: how much more a second (third, ...) worker gets from this machine.
+  const double spin1 = spin_rate(1, args.seconds), spinN = spin_rate(jobs, args.seconds);
   spec.jobs = 1;
   const Run base = run_once(spec, (dir / "jobs1").string());
   spec.jobs = jobs;
@@ -88,6 +131,8 @@ int run(const BenchArgs& args) {
 
   fmt::print("bench sweep: {} points (golden, tiny model, crop {}), {} hardware threads\n", n, crop,
              std::thread::hardware_concurrency());
+  fmt::print("  baseline: {} spinning processes get {:.2f}x the throughput of 1 (ideal {}; lower = machine busy)\n",
+             jobs, spinN / spin1, jobs);
   fmt::print("  --jobs 1  {:>8.2f} s wall  {:>8.2f} s CPU  ({} ran, {} failed)\n", base.wall_s, base.cpu_s, base.ran,
              base.failed);
   fmt::print("  --jobs {}  {:>8.2f} s wall  {:>8.2f} s CPU  ({} ran, {} failed)\n", jobs, par.wall_s, par.cpu_s,
@@ -105,6 +150,7 @@ int run(const BenchArgs& args) {
                                           {"jobsN_wall_s", par.wall_s},
                                           {"jobsN_cpu_s", par.cpu_s},
                                           {"wall_ratio", par.wall_s / base.wall_s},
+                                          {"spin_speedup", spinN / spin1},
                                           {"identical", same}}
                                              .dump(2) +
                                          "\n");
