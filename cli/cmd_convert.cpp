@@ -146,6 +146,10 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                     fmt::print("  ops per sample: ANN {} MACs (Eq. 22), from {}\n", snn.meta["macs_per_sample"][0].get<uint64_t>(), F.onnx);
                   } else {
                     const auto ann = nerf::load_model(F.model);
+                    if (ann.coarse.cfg.levels > 0)
+                      fmt::print("{}: QCFS model (L = {}): λ = the trained QCFS λ, V_th/2 start as the bias shift "
+                                 "(--lambda and --bias-shift are implied)\n",
+                                 F.model, ann.coarse.cfg.levels);
                     const auto calib = passes::calibration_inputs(ann, F.data, F.downscale, F.rays, F.max_samples, F.calib_seed);
                     passes::ConvertStats st;
                     snn = passes::convert(ann, calib, spec, &st);

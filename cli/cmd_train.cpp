@@ -41,6 +41,12 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
   sub.add_option("--alpha-init", sp->alpha_init, "initial TCL clip value α (600 synthetic, 100 real)")->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--alpha-reg", sp->alpha_reg, "L2 regularisation weight on α")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub.add_flag("--relu-feature", sp->relu_feature, "ReLU (+TCL) on the feature layer, so every hidden layer is ReLU");
+  sub.add_option("--act", sp->act, "hidden activation: relu (ReLU + TCL) or qcfs (quantisation-clip-floor-shift with --levels; default: the --init/--resume model's, relu for a new model)")
+      ->check(CLI::IsMember({"relu", "qcfs"}));
+  sub.add_option("--levels", sp->levels, "QCFS levels L (with --act qcfs): h = (λ/L)·clip(floor(z·L/λ + ½), 0, L)")->check(CLI::Range(1, nerf::kMaxLevels));
+  sub.add_option("--lambda-init-pct", sp->lambda_init_pct, "QCFS λ starts at this percentile of the layer's positive activations")
+      ->capture_default_str()->check(CLI::Range(1.0, 100.0));
+  sub.add_option("--init", sp->init, "fine-tune: start from this model's weights and occupancy grid (fresh optimiser, iteration 0)");
   sub.add_option("--grid-res", sp->grid_res, "occupancy grid cells per axis")->capture_default_str()->check(CLI::Range(1, 512));
   sub.add_option("--aabb", sp->aabb, "occupancy grid covers [-A, A]^3")->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--grid-warmup", sp->grid_warmup, "iterations before the grid starts skipping")->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -60,6 +66,9 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
     if (s.relu_feature) cl += " --relu-feature";
     if (!s.use_grid) cl += " --no-grid";
     if (!s.resume.empty()) cl += " --resume " + s.resume;
+    if (!s.init.empty()) cl += " --init " + s.init;
+    if (!s.act.empty()) cl += " --act " + s.act;
+    if (s.act == "qcfs") cl += fmt::format(" --levels {} --lambda-init-pct {}", s.levels, s.lambda_init_pct);
     s.command_line = cl;
     const auto data_ = train::load_train_data(*data, *downscale, s.eval_test);
     const auto r = train::train(data_, s);

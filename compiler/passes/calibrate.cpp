@@ -5,6 +5,7 @@
 #include "compiler/isa/numerics.hpp"
 #include "workloads/dataset/dataset.hpp"
 #include "workloads/io/error.hpp"
+#include "workloads/nerf/mlp.hpp"
 #include "workloads/nerf/render.hpp"
 
 #include <algorithm>
@@ -54,6 +55,7 @@ AnnGraph ann_graph(const nerf::Network& net, const nerf::PEConfig& pe, const std
 
   AnnGraph g;
   g.folded_feature = !cfg.relu_feature;
+  g.levels = cfg.levels;
   auto& n = g.net;
   n.n_inputs = nx + nd;
   if (pe.identity) {
@@ -179,7 +181,11 @@ std::vector<Eigen::MatrixXd> ann_forward(const AnnGraph& g, const Eigen::MatrixX
       row += s.n;
     }
     y.rowwise() += L.b.transpose();
-    if (L.kind == ir::SnnLayerKind::IF) y = y.array().max(0.0).min(g.alpha[l]).matrix();  // Eq. 4 + TCL
+    if (L.kind == ir::SnnLayerKind::IF && g.levels > 0) {
+      for (Eigen::Index i = 0; i < y.size(); ++i) y.data()[i] = nerf::qcfs_unit(y.data()[i], g.alpha[l], g.levels, false);
+    } else if (L.kind == ir::SnnLayerKind::IF) {
+      y = y.array().max(0.0).min(g.alpha[l]).matrix();  // Eq. 4 + TCL
+    }
     out[l] = std::move(y);
   }
   return out;

@@ -24,6 +24,7 @@ struct AnnGraph {
   ir::SnnNetwork net;
   std::vector<double> alpha;
   bool folded_feature = true;  // false when the model has a ReLU feature layer
+  int levels = 0;              // > 0: QCFS model (alpha = λ), IF layers use the QCFS staircase
 };
 
 // Layers, in order: trunk0..trunk{d1+d2-1}, sigma (OUT, 1), [feature (IF) if relu_feature],
@@ -34,7 +35,7 @@ struct AnnGraph {
 AnnGraph ann_graph(const nerf::Network& net, const nerf::PEConfig& pe, const std::string& prefix);
 
 // Eq. 4/5 in float64 over `inputs` (n × n_inputs): the output of every layer (n × n_out),
-// clipped by TCL on IF layers exactly as the trained ANN.
+// clipped by TCL on IF layers exactly as the trained ANN (QCFS staircase when g.levels > 0).
 std::vector<Eigen::MatrixXd> ann_forward(const AnnGraph& g, const Eigen::MatrixXd& inputs);
 
 // Eq. 22 for one sample of the source ANN (feature layer counted as trained, unfolded).

@@ -79,8 +79,21 @@ void shift_biases(ir::SnnNetwork& n, int T) {
     if (L.kind == ir::SnnLayerKind::IF) L.b.array() += 0.5 / T;
 }
 
-ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& calib_inputs, const ConvertSpec& spec,
+ConvertSpec effective_spec(const nerf::Model& m, const ConvertSpec& spec) {
+  ConvertSpec s = spec;
+  const int L = m.coarse.cfg.levels;
+  if (m.fine && m.fine->cfg.levels != L)
+    fail("convert: coarse levels {} and fine levels {} differ (one activation per model)", L, m.fine->cfg.levels);
+  if (L > 0) {
+    s.method = LambdaMethod::TCL;
+    s.bias_shift = true;
+  }
+  return s;
+}
+
+ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& calib_inputs, const ConvertSpec& spec_in,
                      ConvertStats* stats) {
+  const ConvertSpec spec = effective_spec(m, spec_in);
   if (spec.T < 1 || spec.t_temp < 1 || spec.t_temp > spec.T)
     fail("convert: T = {}, t_temp = {} (expected 1 <= t_temp <= T)", spec.T, spec.t_temp);
   if (spec.coding != "poisson" && spec.coding != "deterministic")
@@ -124,6 +137,10 @@ ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& c
   meta["lambda_method"] = lambda_method_name(spec.method);
   meta["custom_norm"] = spec.custom_norm;
   meta["bias_shift"] = spec.bias_shift;
+  if (m.coarse.cfg.levels > 0)
+    meta["qcfs"] = {{"levels", m.coarse.cfg.levels},
+                    {"lambda", "trained QCFS lambda (tcl)"},
+                    {"initial_membrane", "V_th/2 as the bias shift V_th/(2T) per step"}};
   meta["v_th"] = 1.0;
   meta["calibration"] = conv;
   if (!m.provenance.is_null()) meta["ann_provenance"] = m.provenance;

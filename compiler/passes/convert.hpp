@@ -33,6 +33,13 @@ struct ConvertSpec {
   bool bias_shift = false;
 };
 
+// A QCFS model (Network::cfg.levels > 0, recorded in its file) needs no flag: `convert` takes
+// λ_l = the trained QCFS λ (LambdaMethod::TCL) and the bias shift (the V_th/2 start, spread over
+// T steps; docs/numerics.md "QCFS") whatever `method` and `bias_shift` say, and records
+// meta.qcfs = {levels, lambda, initial_membrane}.
+// The spec `convert` really uses for `m` (the QCFS override above applied).
+ConvertSpec effective_spec(const nerf::Model& m, const ConvertSpec& spec);
+
 // Rescales every block of `ann` by the rules above, using the λs of `cal`.
 ir::SnnNetwork convert_network(const AnnGraph& ann, const Calibration& cal, bool custom_norm);
 

@@ -56,7 +56,9 @@ double loss_of(const Net& n, const Problem& p, double reg, Net* g) {
   return l;
 }
 
-void check_network(bool relu_feature, uint64_t seed) {
+// levels > 0: QCFS with L = levels on the straight-through surrogate (floor → identity), whose
+// exact gradient the STE backward must be; the FD runs on that surrogate.
+void check_network(bool relu_feature, uint64_t seed, int levels = 0) {
   nerf::PEConfig pe;
   pe.lx = 3;
   pe.ld = 2;
@@ -83,6 +85,8 @@ void check_network(bool relu_feature, uint64_t seed) {
     const size_t k = pos.size() * 7 / 10;  // between two activations: none sits on the kink
     net.alpha[l] = 0.5 * (pos[k] + pos[k + 1]);
   }
+  net.cfg.levels = levels;
+  net.cfg.ste_surrogate = levels > 0;
   const double reg = 1e-3;  // small, so the loss part of dL/dα is not swamped by the regulariser
 
   // how many activations are clipped, passed, zero: each must occur
@@ -167,6 +171,21 @@ void check_network(bool relu_feature, uint64_t seed) {
 
 TEST(TrainGrad, FiniteDifferencesMatchEveryParameterGroup) { check_network(false, 1); }
 TEST(TrainGrad, FiniteDifferencesWithReluFeature) { check_network(true, 2); }
+TEST(TrainGrad, QcfsStraightThroughMatchesFiniteDifferencesOfTheSurrogate) { check_network(false, 3, 4); }
+TEST(TrainGrad, QcfsStraightThroughWithReluFeature) { check_network(true, 4, 2); }
+
+TEST(TrainGrad, QcfsForwardIsTheStaircase) {
+  // h = (λ/L)·clip(floor(z·L/λ + ½), 0, L) at points away from the steps: level k covers
+  // z ∈ [(k − ½)λ/L, (k + ½)λ/L).
+  nerf::MatrixX<double> z(1, 7);
+  const double lam = 2.0;  // L = 4: steps of 0.5, edges at 0.25, 0.75, ...
+  z << -1.0, 0.2, 0.3, 0.74, 1.3, 1.8, 9.0;
+  nerf::MlpConfig cfg;
+  cfg.levels = 4;
+  nerf::act_inplace(z, lam, cfg);
+  const double want[7] = {0.0, 0.0, 0.5, 0.5, 1.5, 2.0, 2.0};
+  for (int i = 0; i < 7; ++i) EXPECT_DOUBLE_EQ(z(0, i), want[i]) << "entry " << i;
+}
 
 TEST(TrainGrad, CompositeBackwardMatchesFiniteDifferencesIncludingSaturation) {
   // One ray with a huge σ in the middle: samples behind it get (numerically) zero gradient.

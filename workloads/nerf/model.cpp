@@ -134,6 +134,8 @@ void validate_network(const Network& net, const PEConfig& pe, const std::string&
   shape(net.feature, c.width, c.width, "feature");
   shape(net.view, c.view_width, c.width + pe.n_d(), "view");
   shape(net.rgb, 3, c.view_width, "rgb");
+  if (c.levels < 0 || c.levels > kMaxLevels)
+    fail("{}: levels {} out of range (0 = ReLU + TCL, 1..{} = QCFS)", where, c.levels, kMaxLevels);
   const size_t na = static_cast<size_t>(c.d1 + c.d2 + (c.relu_feature ? 1 : 0) + 1);
   if (net.alpha.size() != na) fail("{}: {} TCL alphas, expected {}", where, net.alpha.size(), na);
   for (size_t i = 0; i < na; ++i)
@@ -148,13 +150,20 @@ using nlohmann::json;
 namespace st = safetensors;
 
 json net_meta(const Network& n) {
-  return json{{"width", n.cfg.width},
-              {"d1", n.cfg.d1},
-              {"d2", n.cfg.d2},
-              {"view_width", n.cfg.view_width},
-              {"relu_feature", n.cfg.relu_feature},
-              {"alpha", n.alpha},
-              {"macs_per_sample", macs_per_sample(n)}};
+  json j{{"width", n.cfg.width},
+         {"d1", n.cfg.d1},
+         {"d2", n.cfg.d2},
+         {"view_width", n.cfg.view_width},
+         {"relu_feature", n.cfg.relu_feature},
+         {"alpha", n.alpha},
+         {"macs_per_sample", macs_per_sample(n)}};
+  // Only QCFS models carry the key (a TCL model's file is unchanged): the levels L, and the
+  // activation's name so a reader sees that `alpha` holds QCFS λ.
+  if (n.cfg.levels > 0) {
+    j["act"] = "qcfs";
+    j["levels"] = n.cfg.levels;
+  }
+  return j;
 }
 
 void put_net(st::File& f, const std::string& pre, const Network& n) {
@@ -189,6 +198,12 @@ Network get_net(const st::File& f, const std::string& pre, const json& m, const 
   n.cfg.d2 = get<int>(m, "d2", where);
   n.cfg.view_width = get<int>(m, "view_width", where);
   n.cfg.relu_feature = get<bool>(m, "relu_feature", where);
+  if (m.contains("levels") || m.contains("act")) {
+    const auto act = get<std::string>(m, "act", where);
+    if (act != "qcfs") fail("{}: metadata act '{}' (expected qcfs, or no act for ReLU + TCL)", where, act);
+    n.cfg.levels = get<int>(m, "levels", where);
+    if (n.cfg.levels < 1) fail("{}: metadata levels {} (a QCFS model needs L >= 1)", where, n.cfg.levels);
+  }
   if (n.cfg.width < 1 || n.cfg.width > 4096 || n.cfg.d1 < 1 || n.cfg.d2 < 0 || n.cfg.d1 + n.cfg.d2 > 64 ||
       n.cfg.view_width < 1 || n.cfg.view_width > 4096)
     fail("{}: dimensions out of range (width {}, d1 {}, d2 {}, view_width {})", where, n.cfg.width, n.cfg.d1,

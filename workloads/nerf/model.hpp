@@ -39,7 +39,14 @@ struct MlpConfig {
   int d2 = 3;             // stage 2: γ(x) concatenated back in, then d2 ReLU layers
   int view_width = 128;   // stage 3 layer width (W/2)
   bool relu_feature = false;  // put ReLU(+TCL) on the feature layer
+  // Hidden activation: 0 = ReLU + TCL clip at α (the paper); L > 0 = QCFS with L levels and
+  // λ = α (Bu et al. 2022): h = (λ/L)·clip(floor(z·L/λ + ½), 0, L). Stored in the model file.
+  int levels = 0;
+  // Gradient check only (never saved): QCFS with floor replaced by the identity, the smooth
+  // function whose exact gradient is the straight-through gradient of QCFS.
+  bool ste_surrogate = false;
 };
+constexpr int kMaxLevels = 1 << 16;
 
 // One dense layer y = W x + b, W is out × in.
 template <typename S>
@@ -62,6 +69,7 @@ struct NetworkT {
   DenseT<S> view;                // (W + n_d) → view_width, ReLU
   DenseT<S> rgb;                 // view_width → 3, sigmoid at render time
   // TCL α per clipped layer, in order: trunk[0..d1+d2), feature (only if relu_feature), view.
+  // With cfg.levels > 0 it is the QCFS λ of that layer.
   std::vector<S> alpha;
   int n_hidden() const { return static_cast<int>(alpha.size()); }
   int n_x() const { return trunk.empty() ? 0 : trunk[0].in(); }

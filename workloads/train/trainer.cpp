@@ -157,6 +157,56 @@ void get_moments(const st::File& f, const std::string& pre, Network& n, std::vec
   load(pre + ".alpha", a.data(), static_cast<Eigen::Index>(a.size()));
 }
 
+// The QCFS λ of every clipped layer of every network of `m`, from its current weights: the
+// `lambda_init_pct` percentile of the layer's positive activations over the model's own
+// evaluation samples (midpoints, occupancy grid `g`) of `lambda_init_rays` training rays picked
+// by the counter-based hash. Sets α = λ and returns {coarse: [...], fine: [...]}.
+nlohmann::json init_qcfs_lambda(nerf::Model& m, const std::vector<float>& all_o, const std::vector<float>& all_d,
+                                const TrainSpec& sp, const nerf::OccupancyGrid* g) {
+  const uint64_t n_pix = all_o.size() / 3;
+  nerf::SampleSet s;
+  std::vector<float> o, d, t(static_cast<size_t>(m.n_coarse));
+  for (int r = 0; r < sp.lambda_init_rays; ++r) {
+    const uint64_t px = nerf::splitmix64(sp.seed * 0x51ed270b27a1ull ^ nerf::splitmix64(static_cast<uint64_t>(r))) % n_pix;
+    o.insert(o.end(), all_o.begin() + static_cast<std::ptrdiff_t>(3 * px), all_o.begin() + static_cast<std::ptrdiff_t>(3 * px + 3));
+    d.insert(d.end(), all_d.begin() + static_cast<std::ptrdiff_t>(3 * px), all_d.begin() + static_cast<std::ptrdiff_t>(3 * px + 3));
+  }
+  for (int r = 0; r < sp.lambda_init_rays; ++r) {
+    nerf::coarse_t(m.near, m.far, m.n_coarse, false, sp.seed, static_cast<uint64_t>(r), t.data());
+    nerf::append_ray(s, &o[3 * static_cast<size_t>(r)], &d[3 * static_cast<size_t>(r)], t.data(), m.n_coarse, m.near,
+                     m.far, g);
+  }
+  if (s.size() == 0) fail("train: QCFS λ init: no sample of {} rays reaches the network", sp.lambda_init_rays);
+  MatrixXf gx, gd;
+  nerf::encode_samples(s, o.data(), d.data(), m.pe, gx, gd);
+  nlohmann::json out;
+  auto one = [&](Network& net, const char* name) {
+    std::vector<MatrixXf> h;
+    nerf::forward(net, gx, gd, &h);
+    std::vector<float> lam;
+    for (size_t l = 0; l < h.size(); ++l) {
+      std::vector<float> pos;
+      for (Eigen::Index i = 0; i < h[l].size(); ++i)
+        if (h[l].data()[i] > 0) pos.push_back(h[l].data()[i]);
+      float v = 1.f;  // a layer that never activates
+      if (!pos.empty()) {
+        const size_t k = std::min(pos.size() - 1, static_cast<size_t>(sp.lambda_init_pct / 100.0 * static_cast<double>(pos.size())));
+        std::nth_element(pos.begin(), pos.begin() + static_cast<std::ptrdiff_t>(k), pos.end());
+        v = std::max(pos[k], 1e-3f);
+      }
+      net.alpha[l] = v;
+      lam.push_back(v);
+    }
+    out[name] = lam;
+  };
+  one(m.coarse, "coarse");
+  if (m.fine) one(*m.fine, "fine");
+  out["percentile"] = sp.lambda_init_pct;
+  out["rays"] = sp.lambda_init_rays;
+  out["samples"] = s.size();
+  return out;
+}
+
 }  // namespace
 
 TrainData load_train_data(const std::string& dir, int downscale, bool want_test) {
@@ -232,7 +282,24 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
   nerf::OccupancyEstimator est(grid0, sp.seed ^ 0x6772696400ull);
   est.decay = sp.grid_decay;
   est.threshold = sp.grid_threshold;
-  if (!sp.resume.empty()) {
+  if (!sp.resume.empty() && !sp.init.empty()) fail("train: give --resume or --init, not both");
+  if (sp.act != "" && sp.act != "relu" && sp.act != "qcfs") fail("train: --act '{}' (expected relu or qcfs)", sp.act);
+  if (sp.act == "qcfs" && (sp.levels < 1 || sp.levels > nerf::kMaxLevels))
+    fail("train: --act qcfs needs --levels in 1..{} (got {})", nerf::kMaxLevels, sp.levels);
+  if (!sp.init.empty()) {
+    m = nerf::load_model(sp.init);
+    if (m.n_fine != sp.n_fine || m.preset != sp.preset)
+      fail("train: --init {}: preset {} n_fine {} differ from the command line ({}, {})", sp.init, m.preset, m.n_fine,
+           sp.preset, sp.n_fine);
+    m.n_coarse = sp.n_coarse;
+    if (m.grid) {
+      if (m.grid->res != sp.grid_res) fail("train: --init {}: grid res {} differs from --grid-res {}", sp.init, m.grid->res, sp.grid_res);
+      est.grid = *m.grid;
+      // The estimator restarts from the init model's grid: a cell is kept while σ·δ_ref of the
+      // current weights stays above the threshold (the first refresh is at --grid-warmup).
+      std::fill(est.value.begin(), est.value.end(), 0.f);
+    }
+  } else if (!sp.resume.empty()) {
     m = nerf::load_model(sp.resume);
     if (m.n_fine != sp.n_fine || m.preset != sp.preset)
       fail("train: --resume {}: preset {} n_fine {} differ from the command line ({}, {})", sp.resume, m.preset,
@@ -254,6 +321,19 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     cfg.relu_feature = sp.relu_feature;
     m.coarse = nerf::make_network(cfg, m.pe, sp.alpha_init, sp.seed);
     if (sp.n_fine > 0) m.fine = nerf::make_network(cfg, m.pe, sp.alpha_init, sp.seed + 1);
+  }
+  nlohmann::json lambda_init;
+  if (sp.act == "relu" || sp.act == "qcfs") {
+    const int want = sp.act == "qcfs" ? sp.levels : 0;
+    if (!sp.resume.empty() && m.coarse.cfg.levels != want)
+      fail("train: --resume {} has levels {} (--act {} --levels {} asks for {})", sp.resume, m.coarse.cfg.levels, sp.act,
+           sp.levels, want);
+    if (want > 0 && m.coarse.cfg.levels == 0) {
+      const nerf::OccupancyGrid* g = m.grid ? &*m.grid : nullptr;
+      lambda_init = init_qcfs_lambda(m, all_o, all_d, sp, g);
+    }
+    m.coarse.cfg.levels = want;
+    if (m.fine) m.fine->cfg.levels = want;
   }
   Adam adam_c(m.coarse);
   std::optional<Adam> adam_f;
@@ -459,6 +539,10 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
                       {"final_train_loss", res.last_loss},
                       {"samples", res.samples}};
   if (!sp.resume.empty()) prov["resumed_from"] = sp.resume;
+  if (!sp.init.empty()) prov["init_from"] = sp.init;
+  prov["act"] = m.coarse.cfg.levels > 0 ? "qcfs" : "relu";
+  if (m.coarse.cfg.levels > 0) prov["levels"] = m.coarse.cfg.levels;
+  if (!lambda_init.is_null()) prov["lambda_init"] = lambda_init;
   if (data.has_val) {
     if (sp.progress) fmt::print(stderr, "evaluating {} val views...\n", sp.eval_views < 0 ? data.val.size() : sp.eval_views);
     res.val = evaluate(m, data.val, sp.eval_views, sp.threads);

@@ -26,6 +26,16 @@ struct TrainSpec {
   float alpha_init = 600.f;  // TCL α at start (600 synthetic, 100 real, as the paper)
   float alpha_reg = 0.1f;    // L2 on α
   bool relu_feature = false;
+  // Hidden activation: "" keeps the init/resumed model's (ReLU + TCL for a new model), "relu"
+  // (ReLU + TCL), "qcfs" with `levels` L: λ_l = the layer's α, trained; when a network gets
+  // QCFS for the first time its λ_l start at the `lambda_init_pct` percentile of the layer's
+  // positive activations on `lambda_init_rays` training rays (the model's own samples).
+  std::string act;
+  int levels = 0;
+  double lambda_init_pct = 99.9;
+  int lambda_init_rays = 256;
+  // Fine-tuning: start from this model's weights and grid (fresh Adam, iteration 0).
+  std::string init;
   int pe_lx = 10, pe_ld = 4;
   int threads = 2;
   // occupancy grid
