@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 using namespace spikenerf;
@@ -99,4 +100,55 @@ TEST(TrainTiny, ResumeContinuesFromCheckpoint) {
   auto s4 = s2;
   s4.preset = "small";
   EXPECT_THROW(train::train(data, s4), Error);
+}
+
+TEST(TrainTiny, QcfsFineTuneFromAFloatModel) {
+  // --init a float model, --act qcfs --levels 8: λ starts at the layer percentile, the file
+  // says QCFS, its hidden activations are on the staircase, and the fine-tune keeps the scene.
+  const std::string dir = tmpdir() + "/spheres32q";
+  dataset::DatasetSpec ds;
+  ds.res = 32;
+  ds.n_train = 50;
+  ds.n_val = 4;
+  ds.n_test = 0;
+  dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
+  const auto data = train::load_train_data(dir, 1, false);
+  auto s = tiny_spec();
+  s.iters = 200;
+  s.eval_views = 4;
+  const auto f = train::train(data, s);
+  const std::string fp = tmpdir() + "/tiny_float.safetensors";
+  nerf::save_model(fp, f.model);
+  auto q = tiny_spec();
+  q.iters = 100;
+  q.eval_views = 4;
+  q.lr = 2e-3f;
+  q.lr_final = 5e-4f;
+  q.grid_warmup = 0;
+  q.init = fp;
+  q.act = "qcfs";
+  q.levels = 8;
+  const auto r = train::train(data, q);
+  const std::string qp = tmpdir() + "/tiny_qcfs.safetensors";
+  nerf::save_model(qp, r.model);
+  const auto m = nerf::load_model(qp);
+  ASSERT_EQ(m.coarse.cfg.levels, 8);
+  ASSERT_TRUE(m.provenance.contains("lambda_init"));
+  const auto lam0 = m.provenance.at("lambda_init").at("coarse").get<std::vector<float>>();
+  ASSERT_EQ(lam0.size(), m.coarse.alpha.size());
+  for (size_t l = 0; l < lam0.size(); ++l) {
+    EXPECT_LT(lam0[l], 0.5f * f.model.coarse.alpha[l]) << "λ_" << l << " was not re-initialised from activations";
+    EXPECT_NE(m.coarse.alpha[l], lam0[l]) << "λ_" << l << " did not train";
+  }
+  // Hidden outputs are multiples of λ/L.
+  nerf::MatrixXf gx = nerf::MatrixXf::Random(64, m.coarse.n_x()), gd = nerf::MatrixXf::Random(64, m.coarse.n_d());
+  std::vector<nerf::MatrixXf> h;
+  nerf::forward(m.coarse, gx, gd, &h);
+  for (size_t l = 0; l < h.size(); ++l)
+    for (Eigen::Index i = 0; i < h[l].size(); ++i) {
+      const double k = h[l].data()[i] / (m.coarse.alpha[l] / 8.0);
+      ASSERT_NEAR(k, std::round(k), 1e-3) << "layer " << l;
+    }
+  EXPECT_GT(r.val.mean_psnr, f.val.mean_psnr - 3.0) << "float " << f.val.mean_psnr << " dB, QCFS " << r.val.mean_psnr;
+  EXPECT_EQ(m.provenance.at("init_from").get<std::string>(), fp);
 }
