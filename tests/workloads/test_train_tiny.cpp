@@ -34,17 +34,21 @@ train::TrainSpec tiny_spec() {
   s.progress = false;
   return s;
 }
+// spheres at 32×32 written to tmpdir()/name and loaded (train + val).
+train::TrainData spheres32(const std::string& name, int n_train, int n_val) {
+  const std::string dir = tmpdir() + "/" + name;
+  dataset::DatasetSpec ds;
+  ds.res = 32;
+  ds.n_train = n_train;
+  ds.n_val = n_val;
+  ds.n_test = 0;
+  dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
+  return train::load_train_data(dir, 1, false);
+}
 }  // namespace
 
 TEST(TrainTiny, SpheresLossFallsFiveTimesAndValPsnrAbove20dB) {
-  const std::string dir = tmpdir() + "/spheres32";
-  dataset::DatasetSpec ds;
-  ds.res = 32;
-  ds.n_train = 100;
-  ds.n_val = 8;
-  ds.n_test = 0;
-  dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
-  const auto data = train::load_train_data(dir, 1, false);
+  const auto data = spheres32("spheres32", 100, 8);
   const auto r = train::train(data, tiny_spec());
   EXPECT_GE(r.first_loss / r.last_loss, 5.0) << "loss " << r.first_loss << " -> " << r.last_loss;
   EXPECT_GT(r.val.mean_psnr, 20.0);
@@ -105,14 +109,7 @@ TEST(TrainTiny, ResumeContinuesFromCheckpoint) {
 TEST(TrainTiny, QcfsFineTuneFromAFloatModel) {
   // --init a float model, --act qcfs --levels 8: λ starts at the layer percentile, the file
   // says QCFS, its hidden activations are on the staircase, and the fine-tune keeps the scene.
-  const std::string dir = tmpdir() + "/spheres32q";
-  dataset::DatasetSpec ds;
-  ds.res = 32;
-  ds.n_train = 50;
-  ds.n_val = 4;
-  ds.n_test = 0;
-  dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
-  const auto data = train::load_train_data(dir, 1, false);
+  const auto data = spheres32("spheres32q", 50, 4);
   auto s = tiny_spec();
   s.iters = 200;
   s.eval_views = 4;
