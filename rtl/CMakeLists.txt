@@ -2,9 +2,9 @@
 # the sim backend interface. Until rtl/src has a top module this is an interface placeholder.
 #
 # One architecture spec sizes the hardware: SPIKENERF_RTL_ARCH (a config of arch/configs) gives
-# the cores, lanes, encoder and ETS lanes and the spike FIFO depth as snpu_top parameters
-# (-G), and the same numbers go to the harness in snpu_params.h. Any spec up to these maxima
-# then runs on the one verilated model through the configuration registers.
+# the cores, lanes, encoder and ETS lanes, the spike FIFO depth and the packet memory as
+# snpu_top parameters (-G), and the same numbers go to the harness in snpu_params.h. Any spec
+# up to these maxima then runs on the one verilated model through the configuration registers.
 set(SPIKENERF_RTL_ARCH "default" CACHE STRING "arch/configs spec whose sizes the verilated SNPU has")
 option(SPIKENERF_RTL_COVERAGE "Verilate rtl/src with --coverage-line (scripts/rtl_coverage)" OFF)
 
@@ -27,15 +27,17 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   _snpu_key(_enc "\nencoder: *{ *lanes: *([0-9]+)")
   _snpu_key(_ets "\nets: *{ *lanes: *([0-9]+)")
   _snpu_key(_depth "\nspike_fifo: *{ *depth: *([0-9]+)")
+  _snpu_key(_packet "\npacket: *{ *samples: *([0-9]+)")
   # The FIFO ring is a power of two >= the spec's depth (the depth itself is a register).
   set(_maxd 2)
   while(_maxd LESS _depth)
     math(EXPR _maxd "${_maxd} * 2")
   endwhile()
-  # Packet and memory sizes: enough for the regression and a NeRF crop (checked at run time).
+  # The packet memory holds the spec's packet.samples; the other memory sizes are enough for
+  # the regression and a NeRF crop (checked at run time).
   set(SNPU_PARAMS
     NCores=${_cores} NLanes=${_lanes} ELanes=${_enc} NEts=${_ets} MaxD=${_maxd} MaxH=16
-    MaxP=1024 MaxL=16 MaxIn=128 MaxN=256 MaxCode=256 WDepth=16384 BDepth=256 VDepth=16384)
+    MaxP=${_packet} MaxL=16 MaxIn=128 MaxN=256 MaxCode=256 WDepth=16384 BDepth=256 VDepth=16384)
   if(SPIKENERF_RTL_COVERAGE)
     set(_cov true)
   else()

@@ -97,7 +97,7 @@ ArchSpec parse_arch(const std::string& text, const std::string& name) {
     fail("{}: vmem_sram.width_bits: {} is narrower than one membrane potential ({} bits)", name,
          a.vmem_sram.width_bits, a.vmem_bits);
 
-  const char* snn_keys[] = {"cores", "lanes_per_core", "spike_fifo", "router", "encoder", "ets"};
+  const char* snn_keys[] = {"cores", "lanes_per_core", "spike_fifo", "packet", "router", "encoder", "ets"};
   if (a.kind == Kind::SNN) {
     if (r.has("mac_array")) fail("{}: mac_array: only valid for kind: ann", name);
     a.cores = static_cast<uint32_t>(r.count("cores", 1, 1024));
@@ -111,6 +111,11 @@ ArchSpec parse_arch(const std::string& text, const std::string& name) {
     if (a.spike_fifo.depth < a.lanes_per_core)
       fail("{}: spike_fifo.depth: {} is smaller than lanes_per_core ({}); one chunk's spikes must fit", name,
            a.spike_fifo.depth, a.lanes_per_core);
+    {
+      schema::Map pk = r.map("packet");
+      a.packet.samples = static_cast<uint32_t>(pk.count("samples", 1, 1 << 20));
+      pk.done();
+    }
     {
       schema::Map ro = r.map("router");
       const std::string t = ro.str("topology");
@@ -182,6 +187,7 @@ std::string canonical_text(const ArchSpec& a) {
     n("cores", a.cores);
     n("lanes_per_core", a.lanes_per_core);
     n("spike_fifo.depth", a.spike_fifo.depth);
+    n("packet.samples", a.packet.samples);
     kv("router.topology", to_string(a.router.topology));
     n("router.hop_cycles", a.router.hop_cycles);
     n("encoder.lanes", a.encoder.lanes);

@@ -32,6 +32,13 @@ struct SpikeFifoSpec {
   uint32_t depth = 0;  // entries (spike addresses) per core
 };
 
+// The packet memory: per-sample inputs, δ, t_act and the continue mask of one hardware packet.
+// A batch larger than `samples` runs as several hardware packets of whole rays, each executing
+// the program once (docs/architecture.md, "Packets").
+struct PacketSpec {
+  uint32_t samples = 1024;  // samples the packet memory holds
+};
+
 struct RouterSpec {
   Topology topology = Topology::RING;
   uint32_t hop_cycles = 1;
@@ -63,6 +70,7 @@ struct ArchSpec {
   uint32_t cores = 0;
   uint32_t lanes_per_core = 0;
   SpikeFifoSpec spike_fifo;
+  PacketSpec packet;
   RouterSpec router;
   EncoderSpec encoder;
   EtsSpec ets;

@@ -3,6 +3,7 @@
 #include "rtl/tb/verilated_model.hpp"
 
 #include "compiler/isa/program_io.hpp"
+#include "sim/common/packets.hpp"
 #include "sim/golden/golden_backend.hpp"
 #include "workloads/io/error.hpp"
 
@@ -140,6 +141,7 @@ struct RtlBackend::Impl {
     need("encoder.lanes", regs.enc, static_cast<uint64_t>(L.enc_lanes));
     need("ets.lanes", regs.ets, static_cast<uint64_t>(L.ets_lanes));
     need("spike_fifo.depth", regs.depth, static_cast<uint64_t>(L.fifo_ring));
+    need("packet.samples", arch.packet.samples, static_cast<uint64_t>(L.max_samples));
     need("router latency (hop_cycles x hops)", regs.hop, static_cast<uint64_t>(L.max_hop));
     need("weight fetch cycles", regs.wf, 255);
     if (regs.depth < regs.lanes)
@@ -243,19 +245,21 @@ struct RtlBackend::Impl {
     return static_cast<int64_t>(read(RdState, pack(c, lane, ll.vbase + p * ll.chunks0 + ch)));
   }
 
-  // One hardware packet (at most MaxP samples): DMA in, run, DMA out.
-  void run_packet(const sim::FixedBatch& b, int ray0, int rays, sim::BackendResult& r) {
+  // One hardware packet (at most packet.samples samples): DMA in, run, DMA out.
+  sim::BackendResult run_packet(const sim::FixedBatch& b) {
+    sim::BackendResult r;
+    r.n_outputs = 4;
+    const int rays = b.n_rays;
     const isa::Network& net = prog.nets[static_cast<size_t>(b.net)];
     const uint32_t S = static_cast<uint32_t>(b.samples_per_ray);
     const uint32_t P = static_cast<uint32_t>(rays) * S;
-    const size_t p0 = static_cast<size_t>(ray0) * S;
     const uint32_t n_in = net.consts.n_inputs;
     load_network(b.net, P, static_cast<uint32_t>(rays), S);
     for (uint32_t p = 0; p < P; ++p) {
       for (uint32_t i = 0; i < n_in; ++i)
         write(SpRate, p * static_cast<uint32_t>(params::kMaxIn) + i,
-              static_cast<uint32_t>(b.in[(p0 + p) * n_in + i]));
-      write(SpSample, p, uint64_t{b.sample_id[p0 + p]} | uint64_t{b.delta[p0 + p]} << 32);
+              static_cast<uint32_t>(b.in[p * n_in + i]));
+      write(SpSample, p, uint64_t{b.sample_id[p]} | uint64_t{b.delta[p]} << 32);
     }
     top->start_i = 1;
     tick();
@@ -307,17 +311,21 @@ struct RtlBackend::Impl {
     const isa::OutputRef o = isa::output_ref(prog, static_cast<size_t>(b.net));
     const uint32_t lay[4] = {o.sigma_layer, o.rgb_layer, o.rgb_layer, o.rgb_layer};
     const uint32_t neu[4] = {o.sigma_neuron, o.rgb_neuron, o.rgb_neuron + 1, o.rgb_neuron + 2};
+    r.values.resize(P * 4);
+    r.raw.resize(P * 4);
+    r.t_actual.resize(P);
     for (uint32_t p = 0; p < P; ++p) {
       const uint16_t t = static_cast<uint16_t>(read(RdTact, p));
-      r.t_actual[p0 + p] = t;
+      r.t_actual[p] = t;
       for (size_t q = 0; q < 4; ++q) {
         const int64_t a = state(b.net, lay[q], neu[q], p);
-        r.raw[(p0 + p) * 4 + q] = a;
-        r.values[(p0 + p) * 4 + q] = sim::decode_output(a, t, net.layers[lay[q]].thr_exp);
+        r.raw[p * 4 + q] = a;
+        r.values[p * 4 + q] = sim::decode_output(a, t, net.layers[lay[q]].thr_exp);
       }
     }
-    r.counters.add(c);
+    r.counters = std::move(c);
     last_net = b.net;
+    return r;
   }
 };
 
@@ -376,23 +384,10 @@ sim::BackendResult RtlBackend::run_fixed(const sim::FixedBatch& b) {
     fail("rtl: batch has {} inputs per sample, network expects {}", b.n_inputs, net.consts.n_inputs);
   if (b.in.size() != P * net.consts.n_inputs || b.delta.size() != P || b.sample_id.size() != P)
     fail("rtl: fixed batch field sizes do not match {} samples", P);
-  sim::BackendResult r;
-  r.n_outputs = 4;
-  if (P == 0) return r;
-  r.values.resize(P * 4);
-  r.raw.resize(P * 4);
-  r.t_actual.resize(P);
-  r.counters.spikes_per_layer.assign(net.layers.size(), 0);
-  r.counters.ac_per_layer.assign(net.layers.size(), 0);
-  // A batch larger than the packet memory runs as several hardware packets of whole rays
-  // (docs/architecture.md, "RTL and the cycle model").
-  const int S = b.samples_per_ray;
-  if (S > params::kMaxP)
-    fail("rtl: {} samples per ray exceed the model's packet of {} samples", S, params::kMaxP);
-  const int rays_per_packet = params::kMaxP / S;
-  for (int r0 = 0; r0 < b.n_rays; r0 += rays_per_packet)
-    m.run_packet(b, r0, std::min(rays_per_packet, b.n_rays - r0), r);
-  return r;
+  if (P == 0) return sim::BackendResult{};
+  // A batch larger than the packet memory runs as several hardware packets of whole rays,
+  // split exactly as systemc splits it (docs/architecture.md, "Packets").
+  return sim::run_packets(b, m.arch, "rtl", [&m](const sim::FixedBatch& x) { return m.run_packet(x); });
 }
 
 int64_t RtlBackend::state(uint32_t l, uint32_t o, uint32_t p) {

@@ -1,6 +1,7 @@
 #include "sim/systemc/systemc_backend.hpp"
 
 #include "compiler/isa/program_io.hpp"
+#include "sim/common/packets.hpp"
 #include "sim/golden/golden_backend.hpp"
 #include "sim/systemc/snpu_top.hpp"
 #include "workloads/io/error.hpp"
@@ -45,9 +46,15 @@ BackendResult SystemcBackend::run_fixed(const FixedBatch& b) {
     fail("systemc: batch has {} inputs per sample, network expects {}", b.n_inputs, net.consts.n_inputs);
   if (b.in.size() != P * net.consts.n_inputs || b.delta.size() != P || b.sample_id.size() != P)
     fail("systemc: fixed batch field sizes do not match {} samples", P);
+  if (P == 0) return BackendResult{};
+  return run_packets(b, arch_, "systemc", [this](const FixedBatch& x) { return run_packet(x); });
+}
+
+BackendResult SystemcBackend::run_packet(const FixedBatch& b) {
+  const isa::Network& net = prog_.nets[static_cast<size_t>(b.net)];
+  const size_t P = static_cast<size_t>(b.n_samples());
   BackendResult r;
   r.n_outputs = 4;
-  if (P == 0) return r;
 
   // One elaborated SNPU per process: runs from several threads (the renderer's) take turns.
   static std::mutex mu;

@@ -26,11 +26,13 @@ class SystemcBackend : public Backend {
   SystemcBackend(const isa::Program& p, const arch::ArchSpec& a, SystemcOptions o = {});
   std::string name() const override { return "systemc"; }
   BackendResult run(const SampleBatch& batch) override;
+  // Splits `b` into hardware packets (sim/common/packets.hpp) and runs them one by one.
   BackendResult run_fixed(const FixedBatch& b);
   void set_skip_idle(bool on) { opt_.skip_idle = on; }
   const arch::ArchSpec& arch() const { return arch_; }
 
  private:
+  BackendResult run_packet(const FixedBatch& b);  // one hardware packet
   isa::Program prog_;
   arch::ArchSpec arch_;
   SystemcOptions opt_;

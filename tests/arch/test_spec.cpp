@@ -20,6 +20,7 @@ lanes_per_core: 4
 weight_sram: {size: 4 KiB, width_bits: 64, banks: 1, ports: 1}
 vmem_sram: {size: 1 KiB, width_bits: 64, banks: 2, ports: 2}
 spike_fifo: {depth: 8}
+packet: {samples: 64}
 router: {topology: ring, hop_cycles: 1}
 encoder: {lanes: 4}
 ets: {lanes: 1}
@@ -52,6 +53,7 @@ TEST(ArchSpec, ParsesGood) {
   EXPECT_EQ(a.cores, 2u);
   EXPECT_EQ(a.lanes_per_core, 4u);
   EXPECT_EQ(a.weight_sram.rows(), 4096u * 8 / 64);
+  EXPECT_EQ(a.packet.samples, 64u);
 }
 
 TEST(ArchSpec, Rejections) {
@@ -66,6 +68,8 @@ TEST(ArchSpec, Rejections) {
   expect_reject(replace(kGood, "topology: ring", "topology: torus"), "router.topology: expected crossbar");
   expect_reject(replace(kGood, "depth: 8", "depth: 2"), "spike_fifo.depth: 2 is smaller than lanes_per_core");
   expect_reject(replace(kGood, "cores: 2\n", ""), "cores: missing");
+  expect_reject(replace(kGood, "samples: 64", "samples: 0"), "packet.samples: 0 is out of range");
+  expect_reject(replace(kGood, "packet: {samples: 64}\n", ""), "packet: missing");
   expect_reject(replace(kGood, "weight_bits: 16", "weight_bits: 17"), "bit_widths.weight_bits: 17 is out of range");
   expect_reject(replace(kGood, "kind: snn", "kind: snn\nmac_array: {rows: 2, cols: 2}"), "mac_array: only valid for kind: ann");
   expect_reject("name: [", "YAML syntax error");

@@ -31,15 +31,18 @@ arch::ArchSpec random_arch(uint64_t seed) {
   const arch::Topology topo[3] = {arch::Topology::CROSSBAR, arch::Topology::RING, arch::Topology::MESH};
   a.router.topology = topo[uni(0, 2)];
   a.router.hop_cycles = uni(1, 2);
+  // Half the cases have a packet memory of 6..24 samples, so batches of up to 4 rays of 6
+  // samples often run as several hardware packets (docs/architecture.md, "Packets").
+  a.packet.samples = g() % 2 ? uni(6, 24) : static_cast<uint32_t>(L.max_samples);
   return a;
 }
 
 namespace {
 
 std::string summary(const arch::ArchSpec& a) {
-  return fmt::format("C={} N={} E={} L={} W={}x{} vports={} D={} {} hop={}", a.cores, a.lanes_per_core,
+  return fmt::format("C={} N={} E={} L={} W={}x{} vports={} D={} {} hop={} packet={}", a.cores, a.lanes_per_core,
                      a.encoder.lanes, a.ets.lanes, a.weight_sram.width_bits, a.weight_sram.banks, a.vmem_sram.ports,
-                     a.spike_fifo.depth, arch::to_string(a.router.topology), a.router.hop_cycles);
+                     a.spike_fifo.depth, arch::to_string(a.router.topology), a.router.hop_cycles, a.packet.samples);
 }
 
 void cmp(std::string& out, const char* what, uint64_t a, uint64_t b) {

@@ -10,6 +10,7 @@
 #include "tests/rtl/rtl_cases.hpp"
 #include "sim/systemc/systemc_backend.hpp"
 #include "tests/sim_golden/tiny_programs.hpp"
+#include "workloads/io/error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -388,35 +389,54 @@ TEST(RtlMachine, NopSecondEtsAndInputsAtTheModelLimit) {
   EXPECT_EQ(diff_timing_counters(sc.run_fixed(b).counters, r.run_fixed(b).counters), "");
 }
 
-// docs/architecture.md, "RTL and the cycle model": a batch above the packet memory runs as
-// several hardware packets; outputs stay bit-identical and the extra cycles are exactly the
-// re-issued instructions of the extra packets.
-TEST(RtlMachine, BatchLargerThanThePacketMemoryIsBoundedBySplitIssueCycles) {
-  const int max_p = rtl::rtl_limits().max_samples;
+// docs/architecture.md, "Packets": a batch above the packet memory (packet.samples) runs as
+// several hardware packets of whole rays, split the same way by rtl and systemc: outputs stay
+// bit-identical to golden, every timing counter of rtl equals systemc's, and the split costs
+// cycles (each packet issues the program again).
+TEST(RtlMachine, BatchLargerThanThePacketMemoryRunsAsEqualPacketsInBothSimulators) {
   TinyLayer h{isa::LayerKind::IF, 2, 3, {inputs(0, 1)}, {5, -3}, {2, 1}};
   TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 2)}, {1, 2, 3, 4, 5, 6, 7, 8}, {0, 1, 2, 3}};
   const isa::Program p = tiny_program(1, {h, o}, 2, 2, 1, 1, 0, isa::Coding::POISSON);
-  const int rays = max_p + 3;  // one sample per ray: two packets
+  const int rays = 11, spr = 2;  // packets of 2 rays: 6 packets, the last of one ray
   std::vector<num::Rate> in;
   std::vector<num::Delta> d;
-  for (int i = 0; i < rays; ++i) {
+  for (int i = 0; i < rays * spr; ++i) {
     in.push_back(static_cast<num::Rate>((i * 7919) % 2000000000));
     d.push_back(1);
   }
-  const sim::FixedBatch b = fixed_batch(rays, 1, 1, in, d);
+  const sim::FixedBatch b = fixed_batch(rays, spr, 1, in, d);
+  arch::ArchSpec split = small_arch(), whole = small_arch();
+  split.packet.samples = 5;
+  whole.packet.samples = static_cast<uint32_t>(rays * spr);
   sim::GoldenBackend g(p);
   const sim::BackendResult gr = g.run_fixed(b);
-  rtl::RtlBackend r(p, small_arch(), no_hash());
-  const sim::BackendResult rr = r.run_fixed(b);
   sim::SystemcOptions so;
   so.check_arch_hash = false;
-  sim::SystemcBackend sc(p, small_arch(), so);
-  const sim::BackendResult sr = sc.run_fixed(b);
-  EXPECT_EQ(rr.raw, gr.raw);
-  EXPECT_EQ(diff_functional_counters(gr.counters, rr.counters), "");
-  const uint64_t issue = sr.counters.busy.at("controller");
-  EXPECT_EQ(rr.counters.busy.at("controller"), 2 * issue);
-  EXPECT_EQ(rr.counters.cycles, sr.counters.cycles + issue);
+  sim::BackendResult rr[2], sr[2];
+  for (int k = 0; k < 2; ++k) {
+    const arch::ArchSpec& a = k ? whole : split;
+    rtl::RtlBackend r(p, a, no_hash());
+    rr[k] = r.run_fixed(b);
+    sim::SystemcBackend sc(p, a, so);
+    sr[k] = sc.run_fixed(b);
+    EXPECT_EQ(rr[k].raw, gr.raw) << k;
+    EXPECT_EQ(sr[k].raw, gr.raw) << k;
+    EXPECT_EQ(rr[k].t_actual, gr.t_actual) << k;
+    EXPECT_EQ(diff_functional_counters(gr.counters, rr[k].counters), "") << k;
+    EXPECT_EQ(diff_timing_counters(sr[k].counters, rr[k].counters), "") << k;
+  }
+  EXPECT_GT(rr[0].counters.cycles, rr[1].counters.cycles);
+  EXPECT_GT(rr[0].counters.busy.at("controller"), rr[1].counters.busy.at("controller"));
+  // A ray that does not fit is an error naming the field, in both simulators.
+  split.packet.samples = 1;
+  EXPECT_THROW(
+      {
+        rtl::RtlBackend r(p, split, no_hash());
+        r.run_fixed(b);
+      },
+      Error);
+  sim::SystemcBackend sc(p, split, so);
+  EXPECT_THROW(sc.run_fixed(b), Error);
 }
 
 }  // namespace

@@ -203,6 +203,7 @@ arch::ArchSpec random_arch(std::mt19937_64& g) {
     a.router.hop_cycles = uni(1, 3);
     a.encoder.lanes = uni(1, 20);
     a.ets.lanes = uni(1, 3);
+    a.packet.samples = uni(5, 12);  // batches of up to 3 rays of 5: often several packets
   }
   return a;
 }
