@@ -1,5 +1,6 @@
-// `spikenerf bench rtl`: simulated SNPU cycles per wall second of the Verilator RTL, and in
-// the same run the SystemC cycle model's on the same program, inputs and architecture; the
+// `spikenerf bench rtl`: simulated SNPU cycles per wall second and per CPU second (of this
+// thread) of the Verilator RTL, and in the same run the SystemC cycle model's on the same
+// program, inputs and architecture; the
 // ratio systemc/rtl is the reason the cycle model exists (target >= 10x). Both count the
 // machine cycles of the run (counters.cycles) and both include their own packet load.
 // Options (--set KEY=VALUE): arch=default (a config of arch/configs, within the verilated
@@ -20,7 +21,9 @@
 #include <fmt/core.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <map>
 
 namespace spikenerf::cli {
@@ -29,21 +32,33 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 struct Speed {
-  double cycles_per_s = 0, seconds = 0;
+  double cycles_per_s = 0, seconds = 0;          // per wall second
+  double cycles_per_cpu_s = 0, cpu_seconds = 0;  // per CPU second of this thread
   uint64_t cycles = 0;
   int runs = 0;
 };
+
+// CPU time of the calling thread: both simulators run on it, and other processes' load on
+// the machine does not count (wall time does).
+double thread_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
 
 template <typename F>
 Speed measure(double budget, F run) {
   Speed s;
   const auto t0 = Clock::now();
+  const double c0 = thread_cpu_seconds();
   do {
     s.cycles += run();
     ++s.runs;
     s.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   } while (s.seconds < budget);
+  s.cpu_seconds = thread_cpu_seconds() - c0;
   s.cycles_per_s = static_cast<double>(s.cycles) / s.seconds;
+  s.cycles_per_cpu_s = static_cast<double>(s.cycles) / std::max(s.cpu_seconds, 1e-9);
   return s;
 }
 
@@ -91,18 +106,24 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
   // The RTL also clocks the host DMA (code, descriptors, packet in; results out) that the
   // machine-cycle counter leaves out: its clock rate is the simulator's raw speed.
   const double ticks_per_s = static_cast<double>(rtl.total_ticks() - ticks0) / rs.seconds;
+  const double ticks_per_cpu_s = static_cast<double>(rtl.total_ticks() - ticks0) / std::max(rs.cpu_seconds, 1e-9);
   const bool exact = rr.raw == gr.raw && sr.raw == gr.raw;
   const double ratio = ss.cycles_per_s / rs.cycles_per_s;
+  const double cpu_ratio = ss.cycles_per_cpu_s / rs.cycles_per_cpu_s;
   const std::string what = file.empty() ? fmt::format("random seed {}", num("seed", 3)) : file;
   fmt::print("program: {}, {} layers, {} inputs; packet {} samples (seed {}); arch {}\n", what,
              prog.nets[0].layers.size(), prog.nets[0].consts.n_inputs, fb.n_samples(), num("seed", 3), arch.name);
   fmt::print("cycles per run: rtl {} systemc {} ({})\n", rr.counters.cycles, sr.counters.cycles,
              rr.counters.cycles == sr.counters.cycles ? "equal" : "DIFFERENT");
   fmt::print("outputs bit-identical to golden: {}\n", exact ? "yes" : "NO");
-  fmt::print("rtl     : {:>12.0f} cycles/s ({} runs, {:.2f} s)\n", rs.cycles_per_s, rs.runs, rs.seconds);
-  fmt::print("rtl     : {:>12.0f} clock ticks/s incl. host DMA\n", ticks_per_s);
-  fmt::print("systemc : {:>12.0f} cycles/s ({} runs, {:.2f} s)\n", ss.cycles_per_s, ss.runs, ss.seconds);
-  fmt::print("systemc/rtl speed ratio: {:.1f}x (target >= 10x)\n", ratio);
+  fmt::print("{:<8}  {:>14} {:>14} {:>6} {:>8} {:>8}\n", "", "cycles/wall s", "cycles/CPU s", "runs", "wall s",
+             "CPU s");
+  fmt::print("{:<8}  {:>14.0f} {:>14.0f} {:>6} {:>8.2f} {:>8.2f}\n", "rtl", rs.cycles_per_s, rs.cycles_per_cpu_s, rs.runs,
+             rs.seconds, rs.cpu_seconds);
+  fmt::print("{:<8}  {:>14.0f} {:>14.0f} {:>6} {:>8.2f} {:>8.2f}\n", "systemc", ss.cycles_per_s, ss.cycles_per_cpu_s,
+             ss.runs, ss.seconds, ss.cpu_seconds);
+  fmt::print("rtl clock ticks incl. host DMA: {:.0f}/wall s, {:.0f}/CPU s\n", ticks_per_s, ticks_per_cpu_s);
+  fmt::print("systemc/rtl speed ratio: {:.1f}x wall, {:.1f}x CPU (target >= 10x)\n", ratio, cpu_ratio);
   if (!a.out_json.empty()) {
     nlohmann::json j = {{"bench", "rtl"},
                         {"arch", arch.name},
@@ -113,11 +134,19 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
                         {"program", file.empty() ? nlohmann::json(nullptr) : nlohmann::json(file)},
                         {"seed", num("seed", 3)},
                         {"rtl_cycles_per_s", rs.cycles_per_s},
+                        {"rtl_cycles_per_cpu_s", rs.cycles_per_cpu_s},
+                        {"rtl_wall_s", rs.seconds},
+                        {"rtl_cpu_s", rs.cpu_seconds},
                         {"rtl_ticks_per_s", ticks_per_s},
+                        {"rtl_ticks_per_cpu_s", ticks_per_cpu_s},
                         {"rtl_runs", rs.runs},
                         {"systemc_runs", ss.runs},
                         {"systemc_cycles_per_s", ss.cycles_per_s},
-                        {"ratio", ratio}};
+                        {"systemc_cycles_per_cpu_s", ss.cycles_per_cpu_s},
+                        {"systemc_wall_s", ss.seconds},
+                        {"systemc_cpu_s", ss.cpu_seconds},
+                        {"ratio", ratio},
+                        {"ratio_cpu", cpu_ratio}};
     write_file_atomic(a.out_json, j.dump(2) + "\n");
   }
   return 0;

@@ -1,7 +1,7 @@
 // One neuron core (docs/architecture.md, "The SNPU machine" and cycle model v1.1): NLanes AC
-// lanes, each with its own bank of the weight SRAM, the bias SRAM and the vmem SRAM (the vmem
-// bank holds v of IF layers and acc of OUT layers, 48 bit), the core's spike FIFO, its event
-// scanner and its sequencer. For one sample's layer step the core owns neurons
+// lanes, the core's weight, bias and vmem macros (snpu_sram: one row holds a word per lane;
+// the vmem holds v of IF layers and acc of OUT layers, 48 bit), the core's spike FIFO, its
+// event scanner and its sequencer. For one sample's layer step the core owns neurons
 // [base, base+m) of the layer and runs chunks of NLanes consecutive neurons:
 //   StChunk (1: bias read, psum clear) -> StSpk (wf cycles per spike, the lane adds in the
 //   last) -> StWb (vm cycles, vmem read-modify-write and threshold, spikes to the FIFO when
@@ -69,9 +69,11 @@ module snpu_core #(
   output logic [15:0]               head_o,
   // ETS and host read ports of the vmem banks.
   input  logic [NEts-1:0][VAw-1:0]  ets_vaddr_i,
-  output logic [NLanes*NEts*48-1:0] ets_state_o,    // lane n, ETS port e at (n*NEts+e)*48
+  input  logic [5:0]                ets_lane_i,     // the lane of the observed neuron
+  output logic [NEts*48-1:0]        ets_state_o,    // ETS port e at e*48
   input  logic [VAw-1:0]            host_vaddr_i,
-  output logic [NLanes*48-1:0]      host_state_o,   // lane n at n*48
+  input  logic [5:0]                host_rlane_i,
+  output logic [47:0]               host_state_o,
   // Host DMA write port.
   input  logic                      host_we_i,
   input  logic [1:0]                host_sel_i,     // 0 weight, 1 bias, 2 vmem
@@ -363,77 +365,87 @@ module snpu_core #(
   );
   assign pop_o = fpop;
 
-  // The lanes.
+  // The memory macros: row r holds word r of every lane. The weight row is read in the add
+  // cycles, the bias and vmem rows in the write-back; the host writes one lane's word.
+  logic [NLanes-1:0]      host_mask;
+  logic [NLanes*16-1:0]   w_row;
+  logic [NLanes*32-1:0]   b_row;
+  logic [NLanes*48-1:0]   v_row, v_new;
+  logic [NEts:0][VAw-1:0] xaddr;
+  logic [NEts:0][5:0]     xlane;
+  logic [NEts:0][47:0]    xdata;
+  logic [15:0]            w_xr_unused;  // no extra read ports on weight and bias macros
+  logic [31:0]            b_xr_unused;
+  logic                   v_host;
+
+  always_comb begin
+    for (int n = 0; n < NLanes; n++) host_mask[n] = host_lane_i == 6'(n);
+  end
+
+  snpu_sram #(.Width(16), .Depth(WDepth), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0)) u_wmem (
+    .clk_i    (clk_i),
+    .rst_ni   (rst_ni),
+    .clr_i    (1'b0),
+    .we_i     (host_we_i && host_sel_i == 2'd0),
+    .waddr_i  (host_addr_i[WAw-1:0]),
+    .wmask_i  (host_mask),
+    .wdata_i  ({NLanes{host_data_i[15:0]}}),
+    .rd_en_i  (add),
+    .raddr_i  (waddr),
+    .rdata_o  (w_row),
+    .xraddr_i (WAw'(0)),
+    .xlane_i  (6'd0),
+    .xrdata_o (w_xr_unused)
+  );
+
+  snpu_sram #(.Width(32), .Depth(BDepth), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0)) u_bmem (
+    .clk_i    (clk_i),
+    .rst_ni   (rst_ni),
+    .clr_i    (1'b0),
+    .we_i     (host_we_i && host_sel_i == 2'd1),
+    .waddr_i  (host_addr_i[BAw-1:0]),
+    .wmask_i  (host_mask),
+    .wdata_i  ({NLanes{host_data_i[31:0]}}),
+    .rd_en_i  (wb),
+    .raddr_i  (baddr),
+    .rdata_o  (b_row),
+    .xraddr_i (BAw'(0)),
+    .xlane_i  (6'd0),
+    .xrdata_o (b_xr_unused)
+  );
+
+  // Write port: the neuron write-back of the chunk's valid lanes while running, the host DMA
+  // otherwise. Read ports: the datapath row, the host (read-back of acc) and one per ETS lane.
+  assign v_host   = host_we_i && host_sel_i == 2'd2;
+  assign xaddr[0] = host_vaddr_i;
+  assign xlane[0] = host_rlane_i;
+  for (genvar e = 0; e < NEts; e++) begin : g_ets
+    assign xaddr[e+1] = ets_vaddr_i[e];
+    assign xlane[e+1] = ets_lane_i;
+    assign ets_state_o[e*48 +: 48] = xdata[e+1];
+  end
+  assign host_state_o = xdata[0];
+
+  snpu_sram #(.Width(48), .Depth(VDepth), .NLanes(NLanes), .Clearable(1'b1), .NXRd(NEts + 1)) u_vmem (
+    .clk_i    (clk_i),
+    .rst_ni   (rst_ni),
+    .clr_i    (clr_i),
+    .we_i     (wb || v_host),
+    .waddr_i  (wb ? vaddr : host_addr_i[VAw-1:0]),
+    .wmask_i  (wb ? valid : host_mask),
+    .wdata_i  (wb ? v_new : {NLanes{host_data_i}}),
+    .rd_en_i  (wb),
+    .raddr_i  (vaddr),
+    .rdata_o  (v_row),
+    .xraddr_i (xaddr),
+    .xlane_i  (xlane),
+    .xrdata_o (xdata)
+  );
+
+  // The lanes: an AC lane and the neuron update (evaluated only in the write-back).
   for (genvar n = 0; n < NLanes; n++) begin : g_lane
-    logic signed [15:0] weight;
-    logic signed [31:0] bias;
     logic signed [31:0] psum;
-    logic [47:0]        state_rd;
-    logic [47:0]        state_new;
     logic               lfire, lsat;
-    logic               host_lane;
-    logic               v_we;
-    logic [VAw-1:0]     v_waddr;
-    logic [47:0]        v_wdata;
-    logic [VAw-1:0]     v_raddr;
-    logic [NEts:0][VAw-1:0] xaddr;
-    logic [NEts:0][47:0]    xdata;
-    logic [15:0]            w_xr_unused;  // no extra read ports on weight and bias banks
-    logic [31:0]            b_xr_unused;
-
-    assign host_lane = host_we_i && (host_lane_i == 6'(n));
-
-    snpu_sram #(.Width(16), .Depth(WDepth), .Clearable(1'b0), .NXRd(0)) u_wmem (
-      .clk_i    (clk_i),
-      .rst_ni   (rst_ni),
-      .clr_i    (1'b0),
-      .we_i     (host_lane && host_sel_i == 2'd0),
-      .waddr_i  (host_addr_i[WAw-1:0]),
-      .wdata_i  (host_data_i[15:0]),
-      .raddr_i  (waddr),
-      .rdata_o  (weight),
-      .xraddr_i (WAw'(0)),
-      .xrdata_o (w_xr_unused)
-    );
-
-    snpu_sram #(.Width(32), .Depth(BDepth), .Clearable(1'b0), .NXRd(0)) u_bmem (
-      .clk_i    (clk_i),
-      .rst_ni   (rst_ni),
-      .clr_i    (1'b0),
-      .we_i     (host_lane && host_sel_i == 2'd1),
-      .waddr_i  (host_addr_i[BAw-1:0]),
-      .wdata_i  (host_data_i[31:0]),
-      .raddr_i  (baddr),
-      .rdata_o  (bias),
-      .xraddr_i (BAw'(0)),
-      .xrdata_o (b_xr_unused)
-    );
-
-    // Write port: the neuron write-back while running, the host DMA otherwise. Read ports:
-    // the datapath, the host (read-back of acc) and one per ETS lane.
-    assign v_we    = (wb && valid[n]) || (host_lane && host_sel_i == 2'd2);
-    assign v_waddr = wb ? vaddr : host_addr_i[VAw-1:0];
-    assign v_wdata = wb ? state_new : host_data_i;
-    assign v_raddr = vaddr;
-    assign xaddr[0] = host_vaddr_i;
-    for (genvar e = 0; e < NEts; e++) begin : g_ets
-      assign xaddr[e+1] = ets_vaddr_i[e];
-      assign ets_state_o[(n*NEts+e)*48 +: 48] = xdata[e+1];
-    end
-    assign host_state_o[n*48 +: 48] = xdata[0];
-
-    snpu_sram #(.Width(48), .Depth(VDepth), .Clearable(1'b1), .NXRd(NEts + 1)) u_vmem (
-      .clk_i    (clk_i),
-      .rst_ni   (rst_ni),
-      .clr_i    (clr_i),
-      .we_i     (v_we),
-      .waddr_i  (v_waddr),
-      .wdata_i  (v_wdata),
-      .raddr_i  (v_raddr),
-      .rdata_o  (state_rd),
-      .xraddr_i (xaddr),
-      .xrdata_o (xdata)
-    );
 
     snpu_ac_lane u_lane (
       .clk_i    (clk_i),
@@ -441,18 +453,19 @@ module snpu_core #(
       .clear_i  (chunk_clear),
       .add_i    (add),
       .neg_i    (neg_q),
-      .weight_i (weight),
+      .weight_i (w_row[n*16 +: 16]),
       .psum_o   (psum)
     );
 
     snpu_neuron u_neuron (
+      .en_i        (wb),
       .is_out_i    (is_out_i),
       .vmem_bits_i (vmem_bits_i),
       .thr_exp_i   (thr_exp_i),
-      .state_i     (state_rd),
-      .bias_i      (bias),
+      .state_i     (v_row[n*48 +: 48]),
+      .bias_i      (b_row[n*32 +: 32]),
       .psum_i      (psum),
-      .state_o     (state_new),
+      .state_o     (v_new[n*48 +: 48]),
       .fire_o      (lfire),
       .sat_o       (lsat)
     );

@@ -243,13 +243,17 @@ module snpu_ctrl #(
     end
   end
 
-  // First active sample at or after `from` (the packet order of docs/isa.md).
+  // First active sample at or after `from` (the packet order of docs/isa.md): the mask of
+  // candidates [from, np), then a find-first-set word by word (snpu_pkg::ffs64).
+  localparam int AW = ((MaxP + 63) / 64) * 64;
   function automatic logic [Pw:0] next_active(input logic [MaxP-1:0] act, input logic [15:0] np,
                                                input logic [Pw:0] from);
-    logic [Pw:0] r;
+    logic [AW-1:0] m;
+    logic [Pw:0]   r;
+    m = AW'(act) & ({AW{1'b1}} << from) & ~({AW{1'b1}} << np);
     r = (Pw + 1)'(MaxP);  // none
-    for (int q = MaxP - 1; q >= 0; q--) begin
-      if (act[q] && 32'(q) >= 32'(from) && 32'(q) < 32'(np)) r = (Pw + 1)'(q);
+    for (int w = AW / 64 - 1; w >= 0; w--) begin
+      if (m[w*64 +: 64] != 64'd0) r = (Pw + 1)'(32'(w) * 64 + 32'(ffs64(m[w*64 +: 64])));
     end
     return r;
   endfunction

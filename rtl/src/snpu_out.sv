@@ -7,7 +7,7 @@ module snpu_out #(
   input  logic [3:0]                           host_rsel_i,
   input  logic [31:0]                          host_raddr_i,
   input  logic [63:0]                          ctrl_rdata_i,
-  input  logic [NCores*NLanes*48-1:0]          state_i,  // lane n of core c at (c*NLanes+n)*48
+  input  logic [NCores*48-1:0]                 state_i,  // core c at c*48 (its lane of the address)
   output logic [63:0]                          host_rdata_o
 );
 
@@ -23,7 +23,7 @@ module snpu_out #(
       host_rdata_o = '0;
       if (32'(core) < NCores && 32'(lane) < NLanes) begin
         // Sign-extended: acc and vmem are signed.
-        word = state_i[(32'(core) * NLanes + 32'(lane)) * 48 +: 48];
+        word = state_i[32'(core) * 48 +: 48];
         host_rdata_o = {{16{word[47]}}, word};
       end
     end

@@ -19,40 +19,38 @@ module snpu_spike_fifo #(
   output logic [15:0]             head_o
 );
 
-  logic [15:0]   mem_q [MaxD];
-  logic [15:0]   mem_d [MaxD];
-  logic [Dw-1:0] rptr_q, rptr_d, wptr_q, wptr_d;
-  logic [15:0]   count_q, count_d;
+  logic [MaxD*16-1:0] ring_q;   // the ring: entry s at s*16
+  logic [Dw-1:0] rptr_q, wptr_q;
+  logic [15:0]   count_q;
   logic [15:0]   n_push;
-  logic [Dw-1:0] slot;
+
+  // The push writes the fired lanes' indices at wptr, wptr+1, ... (lane order); only a push
+  // cycle touches the ring.
+  function automatic logic [MaxD*16-1:0] ring_write(input logic [MaxD*16-1:0] ring,
+                                                   input logic [Dw-1:0] wptr,
+                                                   input logic [NLanes-1:0] f,
+                                                   input logic [NLanes-1:0][15:0] idx);
+    logic [MaxD*16-1:0] r;
+    logic [Dw-1:0]      slot;
+    r = ring;
+    slot = wptr;
+    for (int ln = 0; ln < NLanes; ln++) begin
+      if (f[ln]) begin
+        r[32'(slot) * 16 +: 16] = idx[ln];
+        slot = slot + 1'b1;
+      end
+    end
+    return r;
+  endfunction
 
   // Admission and pop depend only on the offered spikes and the registers (no loop through
   // the core's sequencer, which reads fits_o and drives push_i).
-  always_comb begin
-    n_push = '0;
-    for (int n = 0; n < NLanes; n++) n_push = n_push + 16'(push_fire_i[n]);
-  end
+  assign n_push = 16'($countones(push_fire_i));
   assign pop_o  = count_q != 16'd0;
   assign fits_o = 32'(count_q) - 32'(pop_o) + 32'(n_push) <= 32'(depth_i);
 
-  always_comb begin
-    for (int s = 0; s < MaxD; s++) mem_d[s] = mem_q[s];
-    slot = wptr_q;
-    if (push_i) begin
-      for (int n = 0; n < NLanes; n++) begin
-        if (push_fire_i[n]) begin
-          mem_d[slot] = push_idx_i[n];
-          slot = slot + 1'b1;
-        end
-      end
-    end
-    wptr_d  = push_i ? slot : wptr_q;
-    rptr_d  = rptr_q + Dw'(pop_o);
-    count_d = count_q - 16'(pop_o) + (push_i ? n_push : 16'd0);
-  end
-
-  for (genvar s = 0; s < MaxD; s++) begin : g_slot
-    always_ff @(posedge clk_i) mem_q[s] <= mem_d[s];
+  always_ff @(posedge clk_i) begin
+    if (push_i) ring_q <= ring_write(ring_q, wptr_q, push_fire_i, push_idx_i);
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -61,14 +59,14 @@ module snpu_spike_fifo #(
       wptr_q  <= '0;
       count_q <= '0;
     end else begin
-      rptr_q  <= rptr_d;
-      wptr_q  <= wptr_d;
-      count_q <= count_d;
+      rptr_q  <= rptr_q + Dw'(pop_o);
+      if (push_i) wptr_q <= wptr_q + Dw'(n_push);
+      count_q <= count_q - 16'(pop_o) + (push_i ? n_push : 16'd0);
     end
   end
 
   assign count_o = count_q;
-  assign head_o  = mem_q[rptr_q];
+  assign head_o  = ring_q[32'(rptr_q) * 16 +: 16];
 
 `ifndef SYNTHESIS
   // The core pushes only what fits (the fifo_full stall of the cycle model).

@@ -1,54 +1,87 @@
-// Inferred single-write, single-read memory with an asynchronous read port (a register-file
-// style macro, so a read and the dependent update fit in one cycle as the cycle model assumes).
-// With Clearable = 1 a valid bit per word gives the one-cycle flash clear that CLR needs
+// One memory macro of a core: Depth rows of NLanes words of Width bits, one word per AC lane
+// (word n of row r is lane n's word r), with a lane-masked write port and an asynchronous row
+// read port (a register-file style macro, so a read and the dependent update fit in one cycle
+// as the cycle model assumes). The row read is enabled only in the cycles whose data is used
+// (rd_en_i; a disabled port reads 0), so idle lanes cost nothing. NXRd extra read ports each
+// return one lane's word (the ETS lanes and the host read the vmem macro). With
+// Clearable = 1 a valid bit per word gives the one-cycle flash clear that CLR needs
 // (docs/isa.md: CLR clears all per-sample state); cleared words read as 0.
 module snpu_sram #(
   parameter int Width     = 32,
   parameter int Depth     = 64,
+  parameter int NLanes    = 4,
   parameter bit Clearable = 1'b0,
-  parameter int NXRd      = 0,     // extra read ports (the ETS lanes read the vmem banks)
+  parameter int NXRd      = 0,     // extra single-word read ports
   localparam int NX = (NXRd > 0) ? NXRd : 1,
-  localparam int Aw = (Depth > 1) ? $clog2(Depth) : 1
+  localparam int Aw = (Depth > 1) ? $clog2(Depth) : 1,
+  localparam int RW = NLanes * Width
 ) (
-  input  logic             clk_i,
-  input  logic             rst_ni,
-  input  logic             clr_i,
-  input  logic             we_i,
-  input  logic [Aw-1:0]    waddr_i,
-  input  logic [Width-1:0] wdata_i,
-  input  logic [Aw-1:0]    raddr_i,
-  output logic [Width-1:0] rdata_o,
+  input  logic                     clk_i,
+  input  logic                     rst_ni,
+  input  logic                     clr_i,
+  input  logic                     we_i,
+  input  logic [Aw-1:0]            waddr_i,
+  input  logic [NLanes-1:0]        wmask_i,   // lanes whose word the write replaces
+  input  logic [RW-1:0]            wdata_i,
+  input  logic                     rd_en_i,
+  input  logic [Aw-1:0]            raddr_i,
+  output logic [RW-1:0]            rdata_o,
   input  logic [NX-1:0][Aw-1:0]    xraddr_i,
+  input  logic [NX-1:0][5:0]       xlane_i,
   output logic [NX-1:0][Width-1:0] xrdata_o
 );
 
-  logic [Width-1:0] mem_q [Depth];
+  logic [RW-1:0] mem_q [Depth];
+
+  // A bit-masked write of the row (the macro's per-lane write enables).
+  function automatic logic [RW-1:0] merge(input logic [RW-1:0] old, input logic [NLanes-1:0] m,
+                                          input logic [RW-1:0] d);
+    logic [RW-1:0] r;
+    r = old;
+    for (int ln = 0; ln < NLanes; ln++) begin
+      if (m[ln]) r[ln*Width +: Width] = d[ln*Width +: Width];
+    end
+    return r;
+  endfunction
 
   always_ff @(posedge clk_i) begin
     if (we_i) begin
-      mem_q[waddr_i] <= wdata_i;
+      mem_q[waddr_i] <= merge(mem_q[waddr_i], wmask_i, wdata_i);
     end
   end
 
   if (Clearable) begin : g_valid
-    logic [Depth-1:0] valid_q;
+    logic [Depth*NLanes-1:0] valid_q;
+    logic [NLanes-1:0]       rvalid;
     always_ff @(posedge clk_i or negedge rst_ni) begin
       if (!rst_ni) begin
         valid_q <= '0;
       end else if (clr_i) begin
         valid_q <= '0;
       end else if (we_i) begin
-        valid_q[waddr_i] <= 1'b1;
+        valid_q[32'(waddr_i) * NLanes +: NLanes] <= valid_q[32'(waddr_i) * NLanes +: NLanes] | wmask_i;
       end
     end
-    assign rdata_o = valid_q[raddr_i] ? mem_q[raddr_i] : '0;
+    always_comb begin
+      rdata_o = '0;
+      rvalid  = '0;
+      if (rd_en_i) begin
+        rvalid = valid_q[32'(raddr_i) * NLanes +: NLanes];
+        for (int ln = 0; ln < NLanes; ln++) begin
+          if (rvalid[ln]) rdata_o[ln*Width +: Width] = mem_q[raddr_i][ln*Width +: Width];
+        end
+      end
+    end
     for (genvar x = 0; x < NX; x++) begin : g_x
-      assign xrdata_o[x] = (x < NXRd && valid_q[xraddr_i[x]]) ? mem_q[xraddr_i[x]] : '0;
+      assign xrdata_o[x] = (x < NXRd && 32'(xlane_i[x]) < NLanes &&
+                            valid_q[32'(xraddr_i[x]) * NLanes + 32'(xlane_i[x])]) ?
+                           mem_q[xraddr_i[x]][32'(xlane_i[x]) * Width +: Width] : '0;
     end
   end else begin : g_plain
-    assign rdata_o = mem_q[raddr_i];
+    assign rdata_o = rd_en_i ? mem_q[raddr_i] : '0;
     for (genvar x = 0; x < NX; x++) begin : g_x
-      assign xrdata_o[x] = (x < NXRd) ? mem_q[xraddr_i[x]] : '0;
+      assign xrdata_o[x] = (x < NXRd && 32'(xlane_i[x]) < NLanes) ?
+                           mem_q[xraddr_i[x]][32'(xlane_i[x]) * Width +: Width] : '0;
     end
   end
 

@@ -77,8 +77,8 @@ module snpu_top #(
   logic [NCores-1:0]        core_busy, core_last, core_add0, core_pop;
   logic [NCores-1:0][15:0]  core_n_wb, core_n_sat, core_n_fire, core_st_wf, core_st_bank;
   logic [NCores-1:0][15:0]  core_st_fifo, core_st_drain, core_fired, core_head;
-  logic [NCores*NLanes*NEts*48-1:0] core_ets_state;  // core c, lane n, port e
-  logic [NCores*NLanes*48-1:0]      core_host_state; // core c, lane n
+  logic [NCores*NEts*48-1:0] core_ets_state;   // core c, port e (the lane ets_lane)
+  logic [NCores*48-1:0]      core_host_state;  // core c (the lane of host_raddr_i)
   // Router.
   logic [NCores-1:0]        dlv_valid;
   logic [NCores-1:0][15:0]  dlv_idx;
@@ -219,7 +219,7 @@ module snpu_top #(
     logic signed [47:0] acc;
     logic [63:0]        logt;
     assign acc = (32'(ets_core) < NCores && 32'(ets_lane) < NLanes) ?
-                 core_ets_state[((32'(ets_core) * NLanes + 32'(ets_lane)) * NEts + e) * 48 +: 48]
+                 core_ets_state[(32'(ets_core) * NEts + e) * 48 +: 48]
                  : '0;
     snpu_ets u_ets (
       .clk_i       (clk_i),
@@ -288,9 +288,11 @@ module snpu_top #(
       .pop_o             (core_pop[c]),
       .head_o            (core_head[c]),
       .ets_vaddr_i       (ets_vaddr),
-      .ets_state_o       (core_ets_state[c*NLanes*NEts*48 +: NLanes*NEts*48]),
+      .ets_lane_i        (ets_lane),
+      .ets_state_o       (core_ets_state[c*NEts*48 +: NEts*48]),
       .host_vaddr_i      (host_vaddr),
-      .host_state_o      (core_host_state[c*NLanes*48 +: NLanes*48]),
+      .host_rlane_i      (host_raddr_i[25:20]),
+      .host_state_o      (core_host_state[c*48 +: 48]),
       .host_we_i         (host_core),
       .host_sel_i        (2'(host_sel_i - SpWeight)),
       .host_lane_i       (host_addr_i[25:20]),

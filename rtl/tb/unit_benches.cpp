@@ -26,6 +26,7 @@ int64_t sext48(uint64_t v) { return static_cast<int64_t>(v << 16) >> 16; }
 void eval_neuron(NeuronIo& io) {
   static thread_local Model<Vsnpu_neuron> u;
   Vsnpu_neuron& m = u.use();
+  m.en_i = 1;
   m.is_out_i = io.is_out;
   m.vmem_bits_i = static_cast<uint8_t>(io.vmem_bits);
   m.thr_exp_i = static_cast<uint8_t>(io.thr_exp);

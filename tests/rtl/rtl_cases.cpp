@@ -31,9 +31,9 @@ arch::ArchSpec random_arch(uint64_t seed) {
   const arch::Topology topo[3] = {arch::Topology::CROSSBAR, arch::Topology::RING, arch::Topology::MESH};
   a.router.topology = topo[uni(0, 2)];
   a.router.hop_cycles = uni(1, 2);
-  // Half the cases have a packet memory of 6..24 samples, so batches of up to 4 rays of 6
+  // Half the cases have a packet memory of 6..12 samples, so batches of up to 4 rays of 6
   // samples often run as several hardware packets (docs/architecture.md, "Packets").
-  a.packet.samples = g() % 2 ? uni(6, 24) : static_cast<uint32_t>(L.max_samples);
+  a.packet.samples = g() % 2 ? uni(6, 12) : static_cast<uint32_t>(L.max_samples);
   return a;
 }
 
