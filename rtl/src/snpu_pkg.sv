@@ -93,34 +93,20 @@ package snpu_pkg;
 
   localparam int AccBits = 48;
 
-  // Index of the lowest set bit of a 64-bit word (0 when none): a 6-level priority tree, the
-  // word-wise find-first-set of the controller's and the cores' searches.
+  // Index of the lowest set bit of a 64-bit word (0 when none): a 6-level priority tree (at
+  // level k, if the low 2^k bits are all 0, bit k of the index is set and they are shifted
+  // out), the word-wise find-first-set of the controller's and the cores' searches.
   function automatic logic [5:0] ffs64(input logic [63:0] w);
     logic [5:0]  r;
     logic [63:0] x;
     r = '0;
     x = w;
-    if (x[31:0] == 32'd0) begin
-      r[5] = 1'b1;
-      x = x >> 32;
+    for (int k = 5; k >= 0; k--) begin
+      if ((x & ((64'd1 << (1 << k)) - 64'd1)) == 64'd0) begin
+        r[k] = 1'b1;
+        x = x >> (1 << k);
+      end
     end
-    if (x[15:0] == 16'd0) begin
-      r[4] = 1'b1;
-      x = x >> 16;
-    end
-    if (x[7:0] == 8'd0) begin
-      r[3] = 1'b1;
-      x = x >> 8;
-    end
-    if (x[3:0] == 4'd0) begin
-      r[2] = 1'b1;
-      x = x >> 4;
-    end
-    if (x[1:0] == 2'd0) begin
-      r[1] = 1'b1;
-      x = x >> 2;
-    end
-    if (!x[0]) r[0] = 1'b1;
     return r;
   endfunction
 

@@ -59,7 +59,10 @@ module snpu_sram #(
       end else if (clr_i) begin
         valid_q <= '0;
       end else if (we_i) begin
-        valid_q[32'(waddr_i) * NLanes +: NLanes] <= valid_q[32'(waddr_i) * NLanes +: NLanes] | wmask_i;
+        // Bit by bit (a part-select that reads valid_q would make Verilator copy all of it).
+        for (int ln = 0; ln < NLanes; ln++) begin
+          if (wmask_i[ln]) valid_q[32'(waddr_i) * NLanes + ln] <= 1'b1;
+        end
       end
     end
     always_comb begin
