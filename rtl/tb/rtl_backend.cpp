@@ -255,11 +255,17 @@ struct RtlBackend::Impl {
     const uint32_t P = static_cast<uint32_t>(rays) * S;
     const uint32_t n_in = net.consts.n_inputs;
     load_network(b.net, P, static_cast<uint32_t>(rays), S);
+    // busy.dma: the 32-bit words of the packet this host port actually moves, counted per
+    // transfer (an input rate is one word; a sample word carries two, sample id and δ).
+    uint64_t dma_words = 0;
     for (uint32_t p = 0; p < P; ++p) {
-      for (uint32_t i = 0; i < n_in; ++i)
+      for (uint32_t i = 0; i < n_in; ++i) {
         write(SpRate, p * static_cast<uint32_t>(params::kMaxIn) + i,
               static_cast<uint32_t>(b.in[p * n_in + i]));
+        dma_words += 1;
+      }
       write(SpSample, p, uint64_t{b.sample_id[p]} | uint64_t{b.delta[p]} << 32);
+      dma_words += 2;
     }
     top->start_i = 1;
     tick();
@@ -300,12 +306,10 @@ struct RtlBackend::Impl {
                 {"fifo_full", cnt(CntStFifo)},
                 {"spike_drain", cnt(CntStDrain)},
                 {"ets_wait", cnt(CntStEts)}};
-    // dma: 32-bit words moved by the host port (sample id, δ, inputs in; 4 acc, t_act out).
     c.busy = {{"controller", cnt(CntBusyCtrl)},
               {"encoder", cnt(CntBusyEnc)},
               {"router", cnt(CntBusyRouter)},
-              {"ets", cnt(CntBusyEts)},
-              {"dma", uint64_t{P} * (n_in + 2) + uint64_t{P} * (4 + 1)}};
+              {"ets", cnt(CntBusyEts)}};
     for (uint32_t k = 0; k < regs.cores; ++k) c.busy[fmt::format("core{}", k)] = read(RdCoreBusy, k);
 
     const isa::OutputRef o = isa::output_ref(prog, static_cast<size_t>(b.net));
@@ -316,13 +320,16 @@ struct RtlBackend::Impl {
     r.t_actual.resize(P);
     for (uint32_t p = 0; p < P; ++p) {
       const uint16_t t = static_cast<uint16_t>(read(RdTact, p));
+      dma_words += 1;
       r.t_actual[p] = t;
       for (size_t q = 0; q < 4; ++q) {
         const int64_t a = state(b.net, lay[q], neu[q], p);
+        dma_words += 1;
         r.raw[p * 4 + q] = a;
         r.values[p * 4 + q] = sim::decode_output(a, t, net.layers[lay[q]].thr_exp);
       }
     }
+    c.busy["dma"] = dma_words;
     r.counters = std::move(c);
     last_net = b.net;
     return r;
