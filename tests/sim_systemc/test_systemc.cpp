@@ -210,7 +210,9 @@ arch::ArchSpec random_arch(std::mt19937_64& g) {
 }  // namespace
 
 // Acceptance 1: ≥ 200 random (program, input, seed, arch) cases, bit for bit against golden.
-// Every 8th case also runs cycle-stepped (no idle skipping): the timing must be identical.
+// Every case also runs cycle-stepped (no idle skipping): outputs and every timing counter
+// must be identical to the idle-skipping run, and the cores' per-step check of the stepped
+// count against the recurrence (an error of the run) must hold.
 TEST(SystemcProperty, BitIdenticalToGolden) {
   int cases = 0;
   for (uint64_t seed = 1; cases < 220; ++seed) {
@@ -252,9 +254,14 @@ TEST(SystemcProperty, BitIdenticalToGolden) {
     uint64_t stalls = 0;
     for (const auto& kv : x.stalls) stalls += kv.second;
     EXPECT_LE(stalls, x.cycles);
-    if (seed % 8 == 0) {
+    {
       sc.set_skip_idle(false);
-      const BackendResult ticked = sc.run(b);
+      BackendResult ticked;
+      try {
+        ticked = sc.run(b);
+      } catch (const Error& e) {
+        FAIL() << "seed " << seed << " arch " << a.name << " cycle-stepped: " << e.what();
+      }
       EXPECT_EQ(ticked.raw, want.raw);
       expect_same_timing(ticked.counters, x);
     }
