@@ -93,6 +93,23 @@ package snpu_pkg;
 
   localparam int AccBits = 48;
 
+  // Index of the lowest set bit of a 64-bit word (0 when none): a 6-level priority tree (at
+  // level k, if the low 2^k bits are all 0, bit k of the index is set and they are shifted
+  // out), the word-wise find-first-set of the controller's and the cores' searches.
+  function automatic logic [5:0] ffs64(input logic [63:0] w);
+    logic [5:0]  r;
+    logic [63:0] x;
+    r = '0;
+    x = w;
+    for (int k = 5; k >= 0; k--) begin
+      if ((x & ((64'd1 << (1 << k)) - 64'd1)) == 64'd0) begin
+        r[k] = 1'b1;
+        x = x >> (1 << k);
+      end
+    end
+    return r;
+  endfunction
+
   // docs/numerics.md, Encoder: the counter-based hash.
   function automatic logic [31:0] mix32(input logic [31:0] x);
     logic [31:0] h;
