@@ -60,7 +60,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   add_library(spikenerf_rtl STATIC ${tb_srcs})
   target_include_directories(spikenerf_rtl PUBLIC ${SPIKENERF_SOURCE_DIR}
     PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-  target_link_libraries(spikenerf_rtl PUBLIC spikenerf::sim_golden spikenerf::sim_common spikenerf::arch)
+  target_link_libraries(spikenerf_rtl PUBLIC spikenerf::sim_common spikenerf::arch)
   # GCC 12 at -O2 with -fsanitize=null miscompiles the null check it adds to Verilated's
   # thread-local accessors (Verilated::threadContextp(), verilated.h:717/722) when they are
   # inlined into the harness: the branch to the UBSan handler reuses the flags of the preceding

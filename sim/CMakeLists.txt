@@ -2,7 +2,7 @@ spikenerf_unit(sim common LINKS spikenerf::compiler_isa spikenerf::compiler_ir s
 spikenerf_unit(sim ann LINKS spikenerf::sim_common spikenerf::workloads_nerf)
 spikenerf_unit(sim reference LINKS spikenerf::sim_common)
 spikenerf_unit(sim golden LINKS spikenerf::sim_common)
-spikenerf_unit(sim systemc LINKS spikenerf::sim_golden PkgConfig::SYSTEMC)
+spikenerf_unit(sim systemc LINKS spikenerf::sim_common PkgConfig::SYSTEMC)
 spikenerf_unit(sim render LINKS spikenerf::sim_common spikenerf::workloads)
 spikenerf_folder(sim)
 # libsystemc.so calls sc_main, which systemc_backend.cpp defines; force that object out of the

@@ -3,7 +3,7 @@
 #include "rtl/tb/verilated_model.hpp"
 
 #include "compiler/isa/program_io.hpp"
-#include "sim/golden/golden_backend.hpp"
+#include "sim/common/decode_output.hpp"
 #include "workloads/io/error.hpp"
 
 #include "Vsnpu_top.h"

@@ -2,6 +2,7 @@
 
 #include "compiler/isa/numerics.hpp"
 #include "compiler/isa/program_io.hpp"
+#include "sim/common/decode_output.hpp"
 #include "workloads/io/error.hpp"
 
 #include <algorithm>
@@ -20,11 +21,6 @@ namespace {
 // inside a loop body; this bound turns that into an error instead of a hang.
 constexpr uint64_t kMaxTraceOps = uint64_t{1} << 26;
 }  // namespace
-
-double decode_output(num::Acc acc, uint16_t t_act, uint32_t thr_exp) {
-  if (t_act == 0) return 0.0;
-  return static_cast<double>(acc) / std::ldexp(static_cast<double>(t_act), static_cast<int>(thr_exp));
-}
 
 GoldenCore::GoldenCore(const isa::Network& net, int threads)
     : net_(net), threads_(std::max(1, threads)), n_in_(net.consts.n_inputs) {}

@@ -68,7 +68,4 @@ class GoldenBackend : public Backend {
   std::vector<GoldenCore> cores_;
 };
 
-// Decoded output of one OUT neuron (docs/isa.md, Outputs): acc / (t_act · 2^F); 0 if t_act = 0.
-double decode_output(num::Acc acc, uint16_t t_act, uint32_t thr_exp);
-
 }  // namespace spikenerf::sim

@@ -1,7 +1,7 @@
 #include "sim/systemc/systemc_backend.hpp"
 
 #include "compiler/isa/program_io.hpp"
-#include "sim/golden/golden_backend.hpp"
+#include "sim/common/decode_output.hpp"
 #include "sim/systemc/snpu_top.hpp"
 #include "workloads/io/error.hpp"
 

@@ -3,6 +3,7 @@
 // exact numbers from an independent model written here, and that every backend agrees bit for
 // bit. The float reference runs the same network (robust::snn_of) where it applies.
 #include "compiler/passes/calibrate.hpp"
+#include "sim/common/decode_output.hpp"
 #include "sim/reference/reference_backend.hpp"
 #include "tests/robustness/helpers.hpp"
 #include "workloads/nerf/model.hpp"
