@@ -31,6 +31,8 @@ struct DemoSpec {
   int res = 100;
   uint64_t seed = 0;
   int views = 4;  // ground-truth views written to OUT/views
+  int dataset_views = 0;  // views per split of the dataset; 0: nerf_synthetic's 100/100/200
+  int calib_rays = 512;   // training rays for the calibration (convert --calib-rays)
   std::string model;         // default: workloads/models/spheres.safetensors
   std::string arch = "default";
   std::string render_views = "0-3";  // test views rendered through golden and the ANN
@@ -65,6 +67,7 @@ nlohmann::ordered_json stage_scene(const DemoSpec& spec, const scenes::Scene& sc
   dataset::DatasetSpec ds;
   ds.res = spec.res;
   ds.seed = spec.seed;
+  if (spec.dataset_views > 0) ds.n_train = ds.n_val = ds.n_test = spec.dataset_views;
   const std::string dir = spec.out + "/scene";
   const auto t0 = std::chrono::steady_clock::now();
   dataset::write_dataset(scene, dir, ds, [](int d, int n) { progress_bar("scene", d, n); });
@@ -142,7 +145,7 @@ nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
   st["model"] = model;
   st["convert_s"] = run_stage(spec, "convert",
                               {"convert", "--model", model, "--data", data, "--out", snn, "--T", std::to_string(spec.T),
-                               "--t-temp", std::to_string(spec.t_temp)});
+                               "--t-temp", std::to_string(spec.t_temp), "--calib-rays", std::to_string(spec.calib_rays)});
   st["compile_s"] = run_stage(spec, "compile", {"compile", "--snn", snn, "--arch", spec.arch, "--out", prog, "--asm",
                                                 spec.out + "/spheres.s"});
   st["ann_s"] = run_stage(spec, "render_ann", {"render", "--backend", "ann", "--model", model, "--data", data, "--split",
@@ -165,8 +168,9 @@ nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
   return st;
 }
 
-// OUT/report.json and OUT/summary.md, and the summary table on stdout.
-void stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
+// OUT/report.json and OUT/summary.md, and the summary table on stdout; true when systemc and
+// rtl are bit-identical to golden.
+bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   const auto ann = read_json(spec.out + "/ann.json");
   const auto gold = read_json(spec.out + "/golden.json");
   const auto sc = read_json(spec.out + "/systemc.json");
@@ -226,6 +230,7 @@ void stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   fmt::print("\n{}\n", table);
   fmt::print("verdict: {}\nreport: {}/report.json, {}/summary.md\n",
              exact ? "systemc and rtl are bit-identical to golden" : "MISMATCH against golden", spec.out, spec.out);
+  return exact;
 }
 
 Registrar reg("demo", "the main job: default scene -> shipped model -> SNN -> program -> golden, systemc, rtl -> report",
@@ -235,6 +240,9 @@ Registrar reg("demo", "the main job: default scene -> shipped model -> SNN -> pr
   sub.add_option("--res", spec->res, "image width and height (the shipped model is trained at 100)")->capture_default_str()->check(CLI::Range(8, 4096));
   sub.add_option("--seed", spec->seed, "camera pose seed")->capture_default_str();
   sub.add_option("--views", spec->views, "ground-truth test views to write")->capture_default_str()->check(CLI::Range(0, 200));
+  sub.add_option("--dataset-views", spec->dataset_views, "views per split of the scene dataset (0: 100 train, 100 val, 200 test)")
+      ->capture_default_str()->check(CLI::Range(0, 1000));
+  sub.add_option("--calib-rays", spec->calib_rays, "training rays for the calibration of λ")->capture_default_str()->check(CLI::Range(1, 1 << 20));
   sub.add_option("--model", spec->model, "the ANN model (default: the shipped spheres model)");
   sub.add_option("--arch", spec->arch, "architecture config")->capture_default_str();
   sub.add_option("--render-views", spec->render_views, "test views rendered through golden")->capture_default_str();
@@ -257,8 +265,8 @@ Registrar reg("demo", "the main job: default scene -> shipped model -> SNN -> pr
     report["t_temp"] = spec->t_temp;
     report["arch"] = spec->arch;
     report["seconds"] = seconds_since(t0);
-    stage_report(*spec, report);
-    return 0;
+    // A mismatch against golden is a failed demo: the exit status says so, not only the table.
+    return stage_report(*spec, report) ? 0 : 1;
   };
 });
 

@@ -266,8 +266,9 @@ std::vector<LadderRow> fidelity_ladder(const std::vector<json>& recs) {
       row.energy_paper_j = opt_json(paper);
       row.cycles = opt_json(cyc);
       row.energy_j = opt_json(en);
-      row.cycle_err = rel(cyc, rc);
-      row.energy_err = level == "ann" ? json(nullptr) : rel(en, re);
+      // Errors are against rtl, so the rtl rung itself has none to show (not a 0 by construction).
+      row.cycle_err = level == "rtl" ? json(nullptr) : rel(cyc, rc);
+      row.energy_err = level == "ann" || level == "rtl" ? json(nullptr) : rel(en, re);
       if (const json* b = at_path(r, "bit_exact_vs_golden")) row.bit_exact_vs_golden = *b;
       rows.push_back(row);
     };
@@ -415,7 +416,7 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
          "point), systemc, rtl. PSNR against ground truth and against the ANN's render; energy in the paper's model "
          "(ANN: Eq. 22 MACs × 3.2 pJ; SNN: Eq. 23 ACs × 0.1 pJ) and in the arch model (the ann row: the ANN "
          "accelerator on the same samples); each simulator's speed against its cycle and energy error relative to "
-         "rtl (golden is functional: it has no cycles).");
+         "rtl (golden is functional: it has no cycles; the rtl row is the reference and shows no error).");
   {
     std::vector<std::vector<std::string>> lr;
     auto pct = [](const json& v) { return v.is_null() ? std::string("–") : fmt::format("{:.3f}%", 100 * v.get<double>()); };

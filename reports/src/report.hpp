@@ -16,7 +16,7 @@ std::vector<nlohmann::json> load_records(const std::string& dir);
 // One rung of the fidelity ladder (docs/reports.md, "Fidelity ladder"): the same design point,
 // views and crop through ANN float → reference SNN (float) → golden (fixed point) → systemc →
 // rtl. Quality and energy per rung, and each simulator's speed against its cycle and energy
-// error relative to rtl (null when rtl was not run for that point).
+// error relative to rtl (null on the rtl row itself and when rtl was not run for that point).
 struct LadderRow {
   std::string point, level;  // level: ann, reference, analytic, golden, systemc, rtl
   double speed = 0;          // simulated samples per second of wall time

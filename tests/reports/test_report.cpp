@@ -60,7 +60,10 @@ TEST(Ladder, JoinsFloatRungsAndMeasuresAgainstRtl) {
   EXPECT_NEAR(rows[3].cycle_err.get<double>(), 0.01, 1e-12);
   EXPECT_NEAR(rows[3].energy_err.get<double>(), 0.1, 1e-12);
   EXPECT_EQ(rows[4].level, "rtl");
-  EXPECT_EQ(rows[4].cycle_err.get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(rows[4].cycles.get<double>(), 1000);
+  // rtl is what the errors are measured against: its own row has none (a 0 would be by construction).
+  EXPECT_TRUE(rows[4].cycle_err.is_null());
+  EXPECT_TRUE(rows[4].energy_err.is_null());
   EXPECT_TRUE(rows[4].bit_exact_vs_golden.get<bool>());
 }
 

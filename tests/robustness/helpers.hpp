@@ -124,7 +124,9 @@ inline sim::FixedBatch fixed_batch(int n_rays, int spr, int n_inputs, std::vecto
 #include "rtl/tb/rtl_backend.hpp"
 #endif
 
+#include <cstdlib>
 #include <functional>
+#include <iostream>
 #include <memory>
 
 namespace spikenerf::robust {
@@ -174,10 +176,19 @@ struct FixedRunner {
   std::function<sim::BackendResult(const sim::FixedBatch&)> run;
 };
 
-// golden, then systemc and rtl when they are built. A backend that cannot take this program
-// (the verilated model's compiled-in maxima) is left out, with the reason in `skipped`.
-inline std::vector<FixedRunner> fixed_backends(isa::Program p, std::vector<std::string>* skipped = nullptr,
-                                               bool with_rtl = true) {
+// golden, then systemc and rtl. A backend that cannot take this program (e.g. the verilated
+// model's compiled-in maxima) is a test failure naming the reason, not a silent note: "every
+// backend" means every backend. Only `with_rtl = false` leaves rtl out, and a backend that is not
+// built at all fails under CI=true (elsewhere it is printed as left out).
+inline void backend_left_out(const std::string& why) {
+  const char* ci = std::getenv("CI");
+  if (ci && std::string(ci) == "true")
+    ADD_FAILURE() << "backend left out under CI=true: " << why;
+  else
+    std::cout << "[ info ] backend left out: " << why << "\n";
+}
+
+inline std::vector<FixedRunner> fixed_backends(isa::Program p, bool with_rtl = true) {
   std::vector<FixedRunner> v;
   auto g = std::make_shared<sim::GoldenBackend>(p);
   v.push_back({"golden", [g](const sim::FixedBatch& b) { return g->run_fixed(b); }});
@@ -189,11 +200,11 @@ inline std::vector<FixedRunner> fixed_backends(isa::Program p, std::vector<std::
       auto s = std::make_shared<sim::SystemcBackend>(p, a);
       v.push_back({"systemc", [s](const sim::FixedBatch& b) { return s->run_fixed(b); }});
     } catch (const Error& e) {
-      if (skipped) skipped->push_back(std::string("systemc: ") + e.what());
+      ADD_FAILURE() << "systemc cannot run this program: " << e.what();
     }
   }
 #else
-  if (skipped) skipped->push_back("systemc: not built");
+  backend_left_out("systemc: not built");
 #endif
 #ifdef SPIKENERF_ROBUST_RTL
   if (with_rtl) {
@@ -204,11 +215,11 @@ inline std::vector<FixedRunner> fixed_backends(isa::Program p, std::vector<std::
       auto r = std::make_shared<rtl::RtlBackend>(p, a);
       v.push_back({"rtl", [r](const sim::FixedBatch& b) { return r->run_fixed(b); }});
     } catch (const Error& e) {
-      if (skipped) skipped->push_back(std::string("rtl: ") + e.what());
+      ADD_FAILURE() << "rtl cannot run this program: " << e.what();
     }
   }
 #else
-  if (skipped) skipped->push_back("rtl: not built");
+  if (with_rtl) backend_left_out("rtl: not built");
 #endif
   return v;
 }

@@ -22,10 +22,8 @@ namespace {
 
 // Runs `b` on every fixed backend and checks they agree (raw outputs, t_act and the counters
 // every backend must count identically); returns golden's result.
-sim::BackendResult run_all(const isa::Program& p, const sim::FixedBatch& b) {
-  std::vector<std::string> skipped;
-  const auto backends = robust::fixed_backends(p, &skipped);
-  for (const auto& s : skipped) std::cout << "[ info ] backend left out: " << s << "\n";
+sim::BackendResult run_all(const isa::Program& p, const sim::FixedBatch& b, bool with_rtl = true) {
+  const auto backends = robust::fixed_backends(p, with_rtl);
   sim::BackendResult ref;
   for (size_t k = 0; k < backends.size(); ++k) {
     sim::BackendResult r = backends[k].run(b);
@@ -154,7 +152,17 @@ TEST(HardCases, C07_SaturationAtMaxFanInIsCountedNeverWrapped) {
   }
   EXPECT_EQ(sats, uint64_t{2} * T * P);  // every neuron-step clamps
 
-  const sim::BackendResult r = run_all(p, b);
+  // rtl's compiled-in MaxIn (128) cannot hold 65535 inputs: it is left out by name here, and
+  // must refuse the program with an error rather than run it.
+  const sim::BackendResult r = run_all(p, b, /*with_rtl=*/false);
+#ifdef SPIKENERF_ROBUST_RTL
+  {
+    isa::Program pr = p;
+    const arch::ArchSpec a = arch::load_arch_named(rtl::rtl_limits().arch);
+    pr.arch_hash = arch::arch_hash(a);
+    EXPECT_FALSE(robust::error_of([&] { const rtl::RtlBackend rb(pr, a); }).empty());
+  }
+#endif
   EXPECT_EQ(r.counters.saturations, sats);
   EXPECT_EQ(r.raw, raw);
   sim::GoldenBackend g(p);
@@ -404,25 +412,116 @@ TEST(HardCases, C11_NoStateLeaksIntoTheNextPacket) {
   }
 }
 
-// Counters over a 4K frame: the largest count any counter can reach rendering 3840×2160 rays
-// with the vanilla network (Nc + Nf = 64 + 128 samples) at the largest T (8191), every neuron
-// spiking at every step, still fits the u64 counters; t_act (u16) holds T = 8191.
+// Counters over a 4K frame, from real counts. The vanilla network's graph (trunk with its skip
+// input, σ, view and rgb heads) with every weight +1 and every bias at the threshold, inputs at
+// the maximum deterministic rate: every input and every neuron spikes at every step, the most
+// any counter can grow. Every backend runs one sample at T = 2 and T = 3; the difference is one
+// step's worth of each counter, measured. Rendering 3840×2160 rays × (64 + 128) samples at the
+// largest T (8191), each counter still fits its own type in sim::Counters, which the host
+// accumulates over packets (Counters::add); and a sample really runs to t_act = 8191.
+namespace {
+struct CounterRow {
+  std::string name;
+  uint64_t at2, at3;
+  unsigned __int128 max;  // of the field's own type
+};
+
+std::vector<CounterRow> counter_rows(const sim::Counters& a, const sim::Counters& b) {
+  std::vector<CounterRow> v;
+#define SPIKENERF_ROW(f) v.push_back({#f, a.f, b.f, std::numeric_limits<decltype(sim::Counters::f)>::max()})
+  SPIKENERF_ROW(samples);
+  SPIKENERF_ROW(sample_steps);
+  SPIKENERF_ROW(input_spikes);
+  SPIKENERF_ROW(spikes);
+  SPIKENERF_ROW(ac);
+  SPIKENERF_ROW(bias_add);
+  SPIKENERF_ROW(saturations);
+  SPIKENERF_ROW(ets_stopped);
+  SPIKENERF_ROW(ets_continued);
+  SPIKENERF_ROW(weight_reads);
+  SPIKENERF_ROW(vmem_reads);
+  SPIKENERF_ROW(vmem_writes);
+  SPIKENERF_ROW(rng_calls);
+  SPIKENERF_ROW(cycles);
+#undef SPIKENERF_ROW
+  const auto vmax = std::numeric_limits<decltype(sim::Counters::ac_per_layer)::value_type>::max();
+  for (size_t l = 0; l < b.ac_per_layer.size(); ++l)
+    v.push_back({fmt::format("ac_per_layer[{}]", l), a.ac_per_layer.at(l), b.ac_per_layer[l], vmax});
+  for (size_t l = 0; l < b.spikes_per_layer.size(); ++l)
+    v.push_back({fmt::format("spikes_per_layer[{}]", l), a.spikes_per_layer.at(l), b.spikes_per_layer[l], vmax});
+  for (const auto& [k, n] : b.busy) v.push_back({"busy." + k, a.busy.count(k) ? a.busy.at(k) : 0, n, vmax});
+  for (const auto& [k, n] : b.stalls) v.push_back({"stalls." + k, a.stalls.count(k) ? a.stalls.at(k) : 0, n, vmax});
+  return v;
+}
+}  // namespace
+
 TEST(HardCases, C11_CountersDoNotOverflowOverA4kFrame) {
   const nerf::PEConfig pe;
-  const nerf::Network net = nerf::make_network(nerf::preset("vanilla"), pe, 600.f, 1);
-  const passes::AnnGraph g = passes::ann_graph(net, pe, "coarse");
-  const uint64_t ac_per_step = passes::graph_macs_per_sample(g.net);  // every presynaptic spikes
-  ASSERT_GT(ac_per_step, 500000u);
-  const unsigned __int128 samples = static_cast<unsigned __int128>(3840) * 2160 * (64 + 128);
-  const unsigned __int128 worst_ac = samples * isa::kMaxStep * ac_per_step;
-  EXPECT_LT(worst_ac, static_cast<unsigned __int128>(std::numeric_limits<uint64_t>::max()))
-      << "ac over a 4K frame: " << static_cast<double>(worst_ac);
-  EXPECT_GE(std::numeric_limits<uint16_t>::max(), isa::kMaxStep + 1);  // LOOP's t = T_max + 1 still fits
-  sim::Counters c, d;
-  c.ac = uint64_t{1} << 62;
-  d.ac = (uint64_t{1} << 62) + 5;
-  c.add(d);
-  EXPECT_EQ(c.ac, (uint64_t{1} << 63) + 5);  // adds in 64 bits
+  const passes::AnnGraph g = passes::ann_graph(nerf::make_network(nerf::preset("vanilla"), pe, 600.f, 1), pe, "coarse");
+  std::vector<robust::Layer> layers;
+  uint64_t hidden = 0;
+  for (const auto& L : g.net.layers) {
+    robust::Layer r;
+    r.kind = L.kind == ir::SnnLayerKind::IF ? LayerKind::IF : LayerKind::OUT;
+    r.n_out = static_cast<uint32_t>(L.n_out);
+    for (const auto& sg : L.src)
+      r.src.push_back(sg.src == ir::SegSource::INPUT ? inputs(sg.begin, sg.n) : from(sg.layer, sg.begin, sg.n));
+    r.W.assign(static_cast<size_t>(L.fan_in()) * r.n_out, 1);
+    r.b.assign(r.n_out, 1);  // V_th = 2^0 = 1: fires at every step
+    if (r.kind == LayerKind::IF) hidden += r.n_out;
+    layers.push_back(r);
+  }
+  const uint32_t n_in = static_cast<uint32_t>(g.net.n_inputs);
+  auto run = [&](uint32_t T) {
+    robust::NetOptions o;
+    o.T = T;
+    o.t_temp = 1;
+    o.tau = uint64_t{1} << 62;  // no sample stops: every one runs all T steps
+    o.sigma_layer = static_cast<uint32_t>(g.net.out.sigma_layer);
+    o.rgb_layer = static_cast<uint32_t>(g.net.out.rgb_layer);
+    o.rgb_neuron = static_cast<uint32_t>(g.net.out.rgb_neuron);
+    const isa::Program p = robust::program(n_in, layers, o);
+    const auto b = robust::fixed_batch(1, 1, static_cast<int>(n_in), std::vector<num::Rate>(n_in, num::kRateMax), {1});
+    std::vector<std::pair<std::string, sim::Counters>> out;
+    for (auto& be : robust::fixed_backends(p)) {
+      const sim::BackendResult r = be.run(b);
+      EXPECT_EQ(r.t_actual, std::vector<uint16_t>{static_cast<uint16_t>(T)}) << be.name;
+      out.emplace_back(be.name, r.counters);
+    }
+    return out;
+  };
+  const auto r2 = run(2), r3 = run(3);
+  ASSERT_EQ(r2.size(), r3.size());
+  const unsigned __int128 frame = static_cast<unsigned __int128>(3840) * 2160 * (64 + 128);
+  for (size_t k = 0; k < r3.size(); ++k) {
+    const std::string& name = r3[k].first;
+    const sim::Counters& a = r2[k].second;
+    const sim::Counters& b = r3[k].second;
+    // The worst case is reached: one step is every synapse once, every neuron and input once.
+    EXPECT_EQ(b.ac - a.ac, passes::graph_macs_per_sample(g.net)) << name;
+    EXPECT_EQ(b.spikes - a.spikes, hidden) << name;
+    EXPECT_EQ(b.input_spikes - a.input_spikes, n_in) << name;
+    for (const auto& row : counter_rows(a, b)) {
+      ASSERT_GE(row.at3, row.at2) << name << " " << row.name;
+      const unsigned __int128 per_sample = row.at3 + static_cast<unsigned __int128>(isa::kMaxStep - 3) * (row.at3 - row.at2);
+      EXPECT_LT(frame * per_sample, row.max) << name << " " << row.name << " over a 4K frame: "
+                                               << static_cast<double>(frame * per_sample);
+    }
+  }
+  // t_act of a sample that runs the largest T (one IF layer, one OUT layer).
+  robust::Layer l0{LayerKind::IF, 4, 0, {inputs(0, 2)}, std::vector<int16_t>(8, 1), std::vector<int32_t>(4, 1)};
+  robust::NetOptions o;
+  o.T = isa::kMaxStep;
+  o.t_temp = isa::kMaxStep;
+  o.sigma_layer = o.rgb_layer = 1;
+  o.rgb_neuron = 1;
+  const isa::Program p = robust::program(2, {l0, counter_out(from(0, 0, 4))}, o);
+  const auto b = robust::fixed_batch(1, 1, 2, std::vector<num::Rate>(2, num::kRateMax), {1});
+  for (auto& be : robust::fixed_backends(p)) {
+    const sim::BackendResult r = be.run(b);
+    EXPECT_EQ(r.t_actual, std::vector<uint16_t>{isa::kMaxStep}) << be.name;
+    EXPECT_EQ(r.counters.sample_steps, isa::kMaxStep) << be.name;
+  }
 }
 
 #ifdef SPIKENERF_ROBUST_SYSTEMC

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 using namespace spikenerf;
 using namespace spikenerf::sim;
 
@@ -61,11 +63,16 @@ TEST(EnergyArch, AnnHandNumbers) {
   const arch::EnergyTable t = arch::load_energy_named("45nm");
   const isa::Program p = two_layer();
   const ArchEnergy e = ann_arch_energy(p, {32}, a, t);
-  // MACs = 32 × (2·3 + 3·4) = 576 at (16b mult + 32b add).
-  EXPECT_NEAR(e.per_component.at("mac_array"), 576 * (t.mult_j(16) + t.add_j(32)), 1e-18);
-  // Weights fetched once per batch of 16 samples: 2 batches × 18 words × 16 bits.
-  const double wbit = t.sram_read_j(128 * 1024, 128) / 128;
-  EXPECT_NEAR(e.per_component.at("weight_sram"), 2 * 18 * 16 * wbit, 1e-18);
+  // By hand from arch/energy/45nm.yaml, not through the table's functions:
+  // MACs = 32 × (2·3 + 3·4) = 576. A 16b mult lies between 8b 0.2 pJ and 32b 3.1 pJ with cost ∝
+  // bits²: 0.2 + 2.9 · (16² − 8²) / (32² − 8²) = 0.2 + 2.9 · 0.2 = 0.78 pJ; a 32b add is 0.1 pJ.
+  EXPECT_NEAR(e.per_component.at("mac_array"), 576 * 0.88e-12, 1e-18);
+  // Weights fetched once per batch of 16 samples: 2 batches × 18 words × 16 bits from a 128 KiB
+  // bank (256 KiB / 2). Per bit, log-log between 32 KiB (20 pJ / 64 b) and 1 MiB (100 pJ / 64 b):
+  // 128 KiB is 2/5 of the way (log 4 / log 32), so 0.3125 pJ × (1.5625 / 0.3125)^0.4 = 0.3125 · 5^0.4.
+  EXPECT_NEAR(e.per_component.at("weight_sram"), 2 * 18 * 16 * 0.3125e-12 * std::pow(5.0, 0.4), 1e-18);
+  // ReLUs: 32 samples × 3 IF neurons, one 16b compare each: 0.03 + 0.07 · (16 − 8) / (32 − 8) pJ.
+  EXPECT_NEAR(e.per_component.at("activation"), 96 * (0.03e-12 + 0.07e-12 / 3), 1e-18);
   // Cycles: per layer ceil(32/16) · ceil(n_out/16) · fan_in = 2·1·2 + 2·1·3.
   EXPECT_EQ(ann_arch_cycles(p, {32}, a), 10u);
   EXPECT_GT(e.total_j, e.per_component.at("mac_array"));

@@ -1,0 +1,137 @@
+// The README's main job end to end (issue 15): `spikenerf demo` as a user runs it, on a tiny
+// version of the default scene (32×32 views, the shipped `tiny` model, T = 8) in a scratch folder, checking every output
+// the demo promises (cli/cmd_demo.cpp, README "Commands"): the dataset and ground-truth views,
+// the SNN and program files, the ann and golden renders of the test views, the systemc and rtl
+// crops checked bit for bit against golden with equal cycles, report.json, summary.md and the
+// stage logs. The numbers in report.json are checked against the per-backend reports they were
+// read from, so a summary that drifts from its sources fails too.
+#include "compiler/isa/program_io.hpp"
+#include "reports/src/sweep.hpp"
+#include "workloads/io/image.hpp"
+
+#include <fmt/core.h>
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+using namespace spikenerf;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+json read_json(const fs::path& p) {
+  EXPECT_TRUE(fs::is_regular_file(p)) << p;
+  return json::parse(slurp(p));
+}
+
+class Demo : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    out_ = fs::temp_directory_path() / fmt::format("spikenerf_e2e_{}", ::getpid());
+    fs::remove_all(out_);
+    const std::string exe = std::string(SPIKENERF_BINARY_DIR) + "/cli/spikenerf";
+    log_ = (fs::temp_directory_path() / fmt::format("spikenerf_e2e_{}.log", ::getpid())).string();
+    // The tiny job: 32×32 views (4 per split), the shipped tiny model (trained on spheres at 32),
+    // 2 ground-truth views, test view 0 through ann and golden, a 2×2 crop through systemc and
+    // rtl, T = 8 with 4 ETS phase-1 steps.
+    const std::string model = std::string(SPIKENERF_SOURCE_DIR) + "/workloads/models/tiny.safetensors";
+    rc_ = reports::run_process({exe, "demo", "--out", out_.string(), "--model", model, "--res", "32", "--views", "2",
+                                "--render-views", "0", "--crop", "14,14,2,2", "--T", "8", "--t-temp", "4", "--threads",
+                                "1", "--dataset-views", "4", "--calib-rays", "64"},
+                               log_);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(out_);
+    fs::remove(log_);
+  }
+  static fs::path out_;
+  static std::string log_;
+  static int rc_;
+};
+fs::path Demo::out_;
+std::string Demo::log_;
+int Demo::rc_ = -1;
+
+TEST_F(Demo, ExitsZeroWithTheVerdictAndTable) {
+  const std::string log = slurp(log_);
+  ASSERT_EQ(rc_, 0) << log;
+  EXPECT_NE(log.find("verdict: systemc and rtl are bit-identical to golden"), std::string::npos) << log;
+  EXPECT_NE(log.find("| quantity | value |"), std::string::npos) << log;
+  const std::string md = slurp(out_ / "summary.md");
+  EXPECT_EQ(md.rfind("# spikenerf demo", 0), 0u) << md;
+  EXPECT_NE(md.find("| bit-exact systemc / rtl vs golden | yes / yes |"), std::string::npos) << md;
+}
+
+TEST_F(Demo, WritesTheDatasetViewsAndPipelineFiles) {
+  ASSERT_EQ(rc_, 0) << slurp(log_);
+  for (const char* split : {"train", "val", "test"})
+    EXPECT_TRUE(fs::is_regular_file(out_ / "scene" / fmt::format("transforms_{}.json", split))) << split;
+  for (int k = 0; k < 2; ++k)
+    for (const char* ext : {"png", "exr"}) {
+      const Image im = read_image((out_ / "views" / fmt::format("gt_test_{:03d}.{}", k, ext)).string());
+      EXPECT_EQ(im.width, 32) << k << ext;
+      EXPECT_EQ(im.height, 32) << k << ext;
+    }
+  EXPECT_FALSE(fs::exists(out_ / "views" / "gt_test_002.png"));  // --views 2
+  const isa::Program p = isa::load_program((out_ / "spheres.snp").string());
+  EXPECT_EQ(p.meta["T"].get<int>(), 8);
+  EXPECT_EQ(p.meta["t_temp"].get<int>(), 4);
+  EXPECT_TRUE(fs::file_size(out_ / "spheres.snn.safetensors") > 0);
+  EXPECT_NE(slurp(out_ / "spheres.s").find("HALT"), std::string::npos);
+  for (const char* stage : {"convert", "compile", "render_ann", "render_golden", "render_systemc", "render_rtl"})
+    EXPECT_TRUE(fs::is_regular_file(out_ / "logs" / fmt::format("{}.log", stage))) << stage;
+  // Full test view 0 through ann and golden, the 2×2 crop through systemc and rtl.
+  for (const char* be : {"ann", "golden"}) {
+    const Image im = read_image((out_ / be / "test_000.png").string());
+    EXPECT_EQ(im.width * im.height, 32 * 32) << be;
+  }
+  for (const char* be : {"systemc", "rtl"}) {
+    const Image im = read_image((out_ / be / "test_000.exr").string());
+    EXPECT_EQ(im.width * im.height, 4) << be;
+  }
+}
+
+TEST_F(Demo, ReportAgreesWithItsSources) {
+  ASSERT_EQ(rc_, 0) << slurp(log_);
+  const json r = read_json(out_ / "report.json");
+  const json ann = read_json(out_ / "ann.json"), gold = read_json(out_ / "golden.json");
+  const json sc = read_json(out_ / "systemc.json"), rtl = read_json(out_ / "rtl.json");
+  const json& s = r.at("summary");
+  EXPECT_EQ(r.at("T").get<int>(), 8);
+  EXPECT_EQ(r.at("scene").at("res").get<int>(), 32);
+  EXPECT_TRUE(s.at("bit_exact").get<bool>());
+  EXPECT_TRUE(sc.at("bit_exact_vs_golden").get<bool>());
+  EXPECT_TRUE(rtl.at("bit_exact_vs_golden").get<bool>());
+  EXPECT_TRUE(s.at("cycles_equal_rtl_systemc").get<bool>());
+  EXPECT_GT(sc.at("cycles").get<double>(), 0);
+  EXPECT_EQ(sc.at("cycles").get<double>(), rtl.at("cycles").get<double>());
+  EXPECT_EQ(s.at("cycles_crop_rtl").get<double>(), rtl.at("cycles").get<double>());
+  EXPECT_DOUBLE_EQ(s.at("psnr_ann_db").get<double>(), ann.at("psnr_db").get<double>());
+  EXPECT_DOUBLE_EQ(s.at("psnr_snn_golden_db").get<double>(), gold.at("psnr_db").get<double>());
+  EXPECT_DOUBLE_EQ(s.at("energy_ratio_arch").get<double>(), sc.at("energy_ratio_arch").get<double>());
+  // Plausible numbers: images are not blank, energies and rates are positive and finite.
+  EXPECT_GT(s.at("psnr_ann_db").get<double>(), 15.0);
+  EXPECT_GT(s.at("psnr_snn_golden_db").get<double>(), 5.0);
+  for (const char* k : {"energy_j_ann_paper", "energy_j_snn_paper", "energy_ratio_paper", "energy_j_snn_arch_crop",
+                        "energy_j_ann_arch_crop", "fps_systemc", "latency_s_per_ray_systemc"}) {
+    ASSERT_TRUE(s.at(k).is_number()) << k;
+    EXPECT_TRUE(std::isfinite(s.at(k).get<double>()) && s.at(k).get<double>() > 0) << k;
+  }
+  for (const auto& [name, path] : r.at("reports").items()) EXPECT_TRUE(fs::is_regular_file(path.get<std::string>())) << name;
+}
+
+}  // namespace
