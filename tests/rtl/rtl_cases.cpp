@@ -27,6 +27,10 @@ arch::ArchSpec random_arch(uint64_t seed) {
   a.weight_sram.width_bits = std::max<uint32_t>(1, (a.lanes_per_core * a.weight_bits + wf * a.weight_sram.banks - 1) /
                                                        (wf * a.weight_sram.banks));
   a.vmem_sram.ports = uni(1, 2);
+  // vmem banking and width (one to four banks, one to eight potentials per row).
+  a.vmem_sram.banks = uni(1, 4);
+  a.vmem_sram.width_bits = a.vmem_bits * uni(1, 8);
+  a.weight_sram.ports = uni(1, 2);
   a.spike_fifo.depth = uni(a.lanes_per_core, static_cast<uint32_t>(L.fifo_ring));
   const arch::Topology topo[3] = {arch::Topology::CROSSBAR, arch::Topology::RING, arch::Topology::MESH};
   a.router.topology = topo[uni(0, 2)];
@@ -37,8 +41,9 @@ arch::ArchSpec random_arch(uint64_t seed) {
 namespace {
 
 std::string summary(const arch::ArchSpec& a) {
-  return fmt::format("C={} N={} E={} L={} W={}x{} vports={} D={} {} hop={}", a.cores, a.lanes_per_core,
-                     a.encoder.lanes, a.ets.lanes, a.weight_sram.width_bits, a.weight_sram.banks, a.vmem_sram.ports,
+  return fmt::format("C={} N={} E={} L={} W={}x{} wports={} V={}x{} vports={} D={} {} hop={}", a.cores,
+                     a.lanes_per_core, a.encoder.lanes, a.ets.lanes, a.weight_sram.width_bits, a.weight_sram.banks,
+                     a.weight_sram.ports, a.vmem_sram.width_bits, a.vmem_sram.banks, a.vmem_sram.ports,
                      a.spike_fifo.depth, arch::to_string(a.router.topology), a.router.hop_cycles);
 }
 
@@ -126,6 +131,10 @@ CaseResult run_case(uint64_t seed, bool with_systemc) {
     const sim::BackendResult sr = sc.run_fixed(fb);
     res.systemc_cycles = sr.counters.cycles;
     if (sr.raw != gr.raw) res.mismatches.push_back("systemc raw differs from golden");
+    if (sr.t_actual != gr.t_actual) res.mismatches.push_back("systemc t_act differs from golden");
+    if (sr.values != gr.values) res.mismatches.push_back("systemc decoded values differ from golden");
+    const std::string sfc = diff_functional_counters(gr.counters, sr.counters);
+    if (!sfc.empty()) res.mismatches.push_back("counters (golden vs systemc):" + sfc);
     const std::string tc = diff_timing_counters(sr.counters, rr.counters);
     if (!tc.empty()) res.mismatches.push_back("timing (systemc vs rtl):" + tc);
   }
