@@ -99,10 +99,11 @@ TEST_F(Demo, WritesTheDatasetViewsAndPipelineFiles) {
     const Image im = read_image((out_ / be / "test_000.png").string());
     EXPECT_EQ(im.width * im.height, 32 * 32) << be;
   }
-  for (const char* be : {"systemc", "rtl"}) {
-    const Image im = read_image((out_ / be / "test_000.exr").string());
-    EXPECT_EQ(im.width * im.height, 4) << be;
-  }
+  for (const char* be : {"systemc", "rtl"})
+    for (const char* f : {"test_000.png", "test_000_golden.png"}) {  // the crop, and golden's on the same samples
+      const Image im = read_image((out_ / be / f).string());
+      EXPECT_EQ(im.width * im.height, 4) << be << "/" << f;
+    }
 }
 
 TEST_F(Demo, ReportAgreesWithItsSources) {
