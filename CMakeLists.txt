@@ -15,6 +15,12 @@ option(SPIKENERF_NATIVE "Build with -march=native" ON)
 option(SPIKENERF_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 
 add_compile_options(-Wall -Wextra)
+# Same numbers on every build (issue 15): a*b + c is rounded twice, never fused into one FMA.
+# GCC's default (-ffp-contract=fast) fuses whenever the target has FMA, so -march=native, a
+# portable build and the sanitizer build would sample o + t·d, encode and calibrate
+# differently, and the quantised inputs would differ. Code that wants a fused op says std::fma.
+# tests/sim_golden/test_repro_build.cpp checks it against a committed reference.
+add_compile_options(-ffp-contract=off)
 # GCC 12's avx512fintrin.h initialises `__m512d __Y = __Y;` on purpose (an undefined vector);
 # with Eigen's AVX-512 kernels inlined, -Wmaybe-uninitialized reports that idiom at every use
 # (GCC PR 105593, fixed in GCC 13). It is a false positive in a system header, not our code.
@@ -80,7 +86,14 @@ add_subdirectory(workloads)
 add_subdirectory(arch)
 add_subdirectory(compiler)
 add_subdirectory(sim)
+# The verilated model and its harness are integer-only; they keep the flags without
+# -ffp-contract=off (and so the compiler cache of the verilated C++).
+get_directory_property(_host_opts COMPILE_OPTIONS)
+set(_rtl_opts ${_host_opts})
+list(REMOVE_ITEM _rtl_opts -ffp-contract=off)
+set_directory_properties(PROPERTIES COMPILE_OPTIONS "${_rtl_opts}")
 add_subdirectory(rtl)
+set_directory_properties(PROPERTIES COMPILE_OPTIONS "${_host_opts}")
 add_subdirectory(reports)
 add_subdirectory(cli)
 add_subdirectory(tests)

@@ -17,10 +17,29 @@ namespace spikenerf::passes {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+using RowMatrixXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // nerf::Dense is out × in (y = W x + b); the IR stores fan_in × n_out rows by presynaptic neuron.
 ir::MatrixXd rows_of(const nerf::Dense& d, int col0, int ncols) {
   return d.W.middleCols(col0, ncols).cast<double>().transpose();
+}
+
+// acc += a·b in one fixed order: for each row of a and each k, the row k of b scaled by a(n, k)
+// is added element-wise. Every output is then the same sequence of rounded products and sums on
+// every build (-ffp-contract=off: no FMA; vectorisation runs across j and never reassociates a
+// sum), unlike Eigen's GEMM, whose blocking and FMA use follow the build's SIMD width. λ and the
+// folded weights feed the quantiser, so they must not depend on -march (issue 15).
+void add_product(RowMatrixXd& acc, const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::MatrixXd>& b) {
+  const RowMatrixXd br = b;
+  for (Eigen::Index n = 0; n < a.rows(); ++n) {
+    double* o = acc.row(n).data();
+    for (Eigen::Index k = 0; k < a.cols(); ++k) {
+      const double x = a(n, k);
+      if (x == 0) continue;  // ReLU outputs: adding ±0 changes no sum that counts (λ takes x > 0)
+      const double* w = br.row(k).data();
+      for (Eigen::Index j = 0; j < br.cols(); ++j) o[j] += x * w[j];
+    }
+  }
 }
 
 ir::SnnSegment input_seg(const ir::InputGroup& g) { return {ir::SegSource::INPUT, 0, g.begin, g.n, ""}; }
@@ -139,8 +158,11 @@ AnnGraph ann_graph(const nerf::Network& net, const nerf::PEConfig& pe, const std
     // Fold (exact): view(feature(h)) = W_vf (W_f h + b_f) + b_v = (W_vf W_f) h + (W_vf b_f + b_v).
     // In the fan_in × n_out layout: rows' = W_fᵀ·rows_vf.
     const ir::MatrixXd Wf = net.feature.W.cast<double>();  // out × in
-    view_b += view_feat.transpose() * net.feature.b.cast<double>();
-    view_feat = (Wf.transpose() * view_feat).eval();
+    RowMatrixXd b = view_b.transpose(), f = RowMatrixXd::Zero(Wf.cols(), view_feat.cols());
+    add_product(b, net.feature.b.cast<double>().transpose(), view_feat);
+    add_product(f, Wf.transpose(), view_feat);
+    view_b = b.transpose();
+    view_feat = f;
   }
   {
     const int l = add("view", ir::SnnLayerKind::IF, cfg.view_width, net.alpha.back());
@@ -171,13 +193,14 @@ std::vector<Eigen::MatrixXd> ann_forward(const AnnGraph& g, const Eigen::MatrixX
   std::vector<Eigen::MatrixXd> out(n.layers.size());
   for (size_t l = 0; l < n.layers.size(); ++l) {
     const auto& L = n.layers[l];
-    Eigen::MatrixXd y = Eigen::MatrixXd::Zero(inputs.rows(), L.n_out);
+    RowMatrixXd acc = RowMatrixXd::Zero(inputs.rows(), L.n_out);
     int row = 0;
     for (const auto& s : L.src) {
       const Eigen::MatrixXd& x = s.src == ir::SegSource::INPUT ? inputs : out[static_cast<size_t>(s.layer)];
-      y.noalias() += x.middleCols(s.begin, s.n) * L.W.middleRows(row, s.n);
+      add_product(acc, x.middleCols(s.begin, s.n), L.W.middleRows(row, s.n));
       row += s.n;
     }
+    Eigen::MatrixXd y = acc;
     y.rowwise() += L.b.transpose();
     if (L.kind == ir::SnnLayerKind::IF) y = y.array().max(0.0).min(g.alpha[l]).matrix();  // Eq. 4 + TCL
     out[l] = std::move(y);
