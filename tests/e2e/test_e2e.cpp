@@ -38,9 +38,10 @@ json read_json(const fs::path& p) {
   return json::parse(slurp(p));
 }
 
-class Demo : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
+// The demo runs once; ctest registers one test (gtest_discover_tests would otherwise run the
+// whole job once per TEST).
+struct Demo {
+  static void run() {
     out_ = fs::temp_directory_path() / fmt::format("spikenerf_e2e_{}", ::getpid());
     fs::remove_all(out_);
     const std::string exe = std::string(SPIKENERF_BINARY_DIR) + "/cli/spikenerf";
@@ -54,7 +55,7 @@ class Demo : public ::testing::Test {
                                 "1", "--dataset-views", "4", "--calib-rays", "64"},
                                log_);
   }
-  static void TearDownTestSuite() {
+  static void clean() {
     fs::remove_all(out_);
     fs::remove(log_);
   }
@@ -66,18 +67,18 @@ fs::path Demo::out_;
 std::string Demo::log_;
 int Demo::rc_ = -1;
 
-TEST_F(Demo, ExitsZeroWithTheVerdictAndTable) {
-  const std::string log = slurp(log_);
-  ASSERT_EQ(rc_, 0) << log;
+void exits_zero_with_the_verdict_and_table() {
+  const std::string log = slurp(Demo::log_);
+  ASSERT_EQ(Demo::rc_, 0) << log;
   EXPECT_NE(log.find("verdict: systemc and rtl are bit-identical to golden"), std::string::npos) << log;
   EXPECT_NE(log.find("| quantity | value |"), std::string::npos) << log;
-  const std::string md = slurp(out_ / "summary.md");
+  const std::string md = slurp(Demo::out_ / "summary.md");
   EXPECT_EQ(md.rfind("# spikenerf demo", 0), 0u) << md;
   EXPECT_NE(md.find("| bit-exact systemc / rtl vs golden | yes / yes |"), std::string::npos) << md;
 }
 
-TEST_F(Demo, WritesTheDatasetViewsAndPipelineFiles) {
-  ASSERT_EQ(rc_, 0) << slurp(log_);
+void writes_the_dataset_views_and_pipeline_files() {
+  const fs::path& out_ = Demo::out_;
   for (const char* split : {"train", "val", "test"})
     EXPECT_TRUE(fs::is_regular_file(out_ / "scene" / fmt::format("transforms_{}.json", split))) << split;
   for (int k = 0; k < 2; ++k)
@@ -106,8 +107,8 @@ TEST_F(Demo, WritesTheDatasetViewsAndPipelineFiles) {
     }
 }
 
-TEST_F(Demo, ReportAgreesWithItsSources) {
-  ASSERT_EQ(rc_, 0) << slurp(log_);
+void report_agrees_with_its_sources() {
+  const fs::path& out_ = Demo::out_;
   const json r = read_json(out_ / "report.json");
   const json ann = read_json(out_ / "ann.json"), gold = read_json(out_ / "golden.json");
   const json sc = read_json(out_ / "systemc.json"), rtl = read_json(out_ / "rtl.json");
@@ -136,3 +137,18 @@ TEST_F(Demo, ReportAgreesWithItsSources) {
 }
 
 }  // namespace
+
+TEST(Demo, TinyJobEndToEnd) {
+  Demo::run();
+  {
+    SCOPED_TRACE("exit status, verdict, table");
+    exits_zero_with_the_verdict_and_table();
+  }
+  if (Demo::rc_ == 0) {
+    SCOPED_TRACE("dataset, views, pipeline files");
+    writes_the_dataset_views_and_pipeline_files();
+    SCOPED_TRACE("report.json against its sources");
+    report_agrees_with_its_sources();
+  }
+  Demo::clean();
+}
