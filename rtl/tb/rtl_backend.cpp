@@ -3,8 +3,8 @@
 #include "rtl/tb/verilated_model.hpp"
 
 #include "compiler/isa/program_io.hpp"
+#include "sim/common/decode_output.hpp"
 #include "sim/common/packets.hpp"
-#include "sim/golden/golden_backend.hpp"
 #include "workloads/io/error.hpp"
 
 #include "Vsnpu_top.h"
