@@ -32,6 +32,7 @@ lanes_per_core: 8
 weight_sram: {{size: {}, width_bits: 64, banks: 1, ports: 1}}
 vmem_sram: {{size: {}, width_bits: 64, banks: 1, ports: 1}}
 spike_fifo: {{depth: 8}}
+packet: {{samples: 1024}}
 router: {{topology: crossbar, hop_cycles: 1}}
 encoder: {{lanes: 4}}
 ets: {{lanes: 1}}

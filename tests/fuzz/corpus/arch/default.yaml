@@ -11,6 +11,7 @@ lanes_per_core: 16
 weight_sram: {size: 64 KiB, width_bits: 128, banks: 2, ports: 1}
 vmem_sram: {size: 32 KiB, width_bits: 256, banks: 2, ports: 2}
 spike_fifo: {depth: 32}
+packet: {samples: 1024}
 router: {topology: ring, hop_cycles: 1}
 encoder: {lanes: 16}
 ets: {lanes: 1}

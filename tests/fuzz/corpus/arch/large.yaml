@@ -10,6 +10,7 @@ lanes_per_core: 32
 weight_sram: {size: 128 KiB, width_bits: 256, banks: 2, ports: 1}
 vmem_sram: {size: 32 KiB, width_bits: 512, banks: 2, ports: 2}
 spike_fifo: {depth: 64}
+packet: {samples: 2048}
 router: {topology: mesh, hop_cycles: 1}
 encoder: {lanes: 64}
 ets: {lanes: 4}

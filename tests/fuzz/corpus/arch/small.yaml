@@ -10,6 +10,7 @@ lanes_per_core: 8
 weight_sram: {size: 32 KiB, width_bits: 64, banks: 1, ports: 1}
 vmem_sram: {size: 8 KiB, width_bits: 64, banks: 1, ports: 1}
 spike_fifo: {depth: 8}
+packet: {samples: 256}
 router: {topology: crossbar, hop_cycles: 1}
 encoder: {lanes: 4}
 ets: {lanes: 1}
