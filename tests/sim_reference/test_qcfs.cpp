@@ -49,9 +49,11 @@ Probe probe_layer(const ir::SnnModel& snn, const std::vector<Eigen::MatrixXd>& a
                   int j0, int count, int levels) {
   ir::SnnModel m = snn;
   auto& net = m.nets[0];
-  const auto& Lk = net.layers[static_cast<size_t>(k)];
-  auto p = layer("probe", ir::SnnLayerKind::OUT, 4, {layer_seg(k, 0, Lk.n_out)});
-  for (int o = 0; o < count; ++o) p.W(j0 + o, o) = Lk.lambda;
+  // Copies, not a reference into net.layers: the push_back below may reallocate it.
+  const double lambda_k = net.layers[static_cast<size_t>(k)].lambda;
+  const int n_out_k = net.layers[static_cast<size_t>(k)].n_out;
+  auto p = layer("probe", ir::SnnLayerKind::OUT, 4, {layer_seg(k, 0, n_out_k)});
+  for (int o = 0; o < count; ++o) p.W(j0 + o, o) = lambda_k;
   net.layers.push_back(p);
   const int pi = static_cast<int>(net.layers.size()) - 1;
   net.out = {pi, 0, pi, 1};
@@ -61,7 +63,7 @@ Probe probe_layer(const ir::SnnModel& snn, const std::vector<Eigen::MatrixXd>& a
   sim::ReferenceBackend be(m);
   const auto r = be.run(batch_of(static_cast<int>(x.cols()), xf, {}, static_cast<int>(x.rows())));
   Probe pr;
-  const double level = Lk.lambda / levels;
+  const double level = lambda_k / levels;
   for (Eigen::Index s = 0; s < x.rows(); ++s)
     for (int o = 0; o < count; ++o) {
       const double want = ann[static_cast<size_t>(k)](s, j0 + o);
