@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include "spikenerf_paths.hpp"
 
 #include <chrono>
 #include <filesystem>

@@ -11,6 +11,7 @@
 #include "workloads/io/error.hpp"
 #include "workloads/io/image.hpp"
 #include "workloads/scenes/scene.hpp"
+#include "spikenerf_paths.hpp"
 
 #include <fmt/core.h>
 #include <unistd.h>

@@ -3,6 +3,7 @@
 #include "cli/registry.hpp"
 #include "reports/src/report.hpp"
 #include "workloads/io/error.hpp"
+#include "spikenerf_paths.hpp"
 
 #include <fmt/core.h>
 

@@ -1,4 +1,5 @@
 #include "arch/src/spec.hpp"
+#include "spikenerf_paths.hpp"
 
 #include "arch/src/schema.hpp"
 #include "workloads/io/atomic_file.hpp"
@@ -49,11 +50,7 @@ uint32_t broadcast_links(Topology t, uint32_t cores) {
 }
 
 std::string source_dir() {
-#ifdef SPIKENERF_SOURCE_DIR
   return SPIKENERF_SOURCE_DIR;
-#else
-  return ".";
-#endif
 }
 
 static void parse_sram(schema::Map m, SramSpec& s) {

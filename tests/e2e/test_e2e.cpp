@@ -8,6 +8,7 @@
 #include "compiler/isa/program_io.hpp"
 #include "reports/src/sweep.hpp"
 #include "workloads/io/image.hpp"
+#include "spikenerf_paths.hpp"
 
 #include <fmt/core.h>
 #include <gtest/gtest.h>

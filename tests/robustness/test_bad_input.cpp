@@ -8,6 +8,7 @@
 #include "tests/robustness/helpers.hpp"
 #include "workloads/io/atomic_file.hpp"
 #include "workloads/io/safetensors.hpp"
+#include "spikenerf_paths.hpp"
 
 #include <gtest/gtest.h>
 

@@ -23,6 +23,7 @@
 #include "workloads/io/atomic_file.hpp"
 #include "workloads/nerf/model.hpp"
 #include "workloads/scenes/scene.hpp"
+#include "spikenerf_paths.hpp"
 
 #include <fmt/core.h>
 #include <gtest/gtest.h>

@@ -3,6 +3,7 @@
 #include "workloads/io/atomic_file.hpp"
 #include "workloads/io/error.hpp"
 #include "workloads/scenes/scene.hpp"
+#include "spikenerf_paths.hpp"
 
 #include <gtest/gtest.h>
 
