@@ -1,5 +1,5 @@
 // `spikenerf area`: the analytic chip area of an arch spec (sim/common/energy_arch.cpp,
-// snn_arch_area, the `area_mm2` of every render report), and the energy table's SRAM area of
+// snn_arch_area or ann_arch_area for a `kind: ann` spec, the `area_mm2` of every render report), and the energy table's SRAM area of
 // given memory sizes. scripts/synth_area asks it for both, so the synthesis table and the
 // analytic model use one area formula.
 #include "arch/src/energy.hpp"
@@ -32,7 +32,8 @@ Registrar reg("area", "analytic area of an arch spec and the energy table's SRAM
     nlohmann::ordered_json j;
     j["arch"] = spec.name;
     j["tech_node"] = spec.tech_node;
-    j["area_mm2"] = sim::snn_arch_area(spec, t).to_json();
+    j["kind"] = arch::to_string(spec.kind);
+    j["area_mm2"] = (spec.kind == arch::Kind::ANN ? sim::ann_arch_area(spec, t) : sim::snn_arch_area(spec, t)).to_json();
     nlohmann::ordered_json s = nlohmann::ordered_json::array();
     for (uint64_t b : a->sram_bits) s.push_back({{"bits", b}, {"mm2", t.sram_area((b + 7) / 8) * 1e6}});
     j["sram_mm2"] = s;

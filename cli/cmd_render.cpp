@@ -52,7 +52,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 struct Flags {
-  std::string backend = "ann", model, program, arch, ann_arch = "ann_baseline", ann, data, split = "test", views, crop, out, report;
+  std::string backend = "ann", model, program, arch, ann_arch = "iso", ann, data, split = "test", views, crop, out, report;
   int downscale = 1, threads = 2, packet_rays = 64;
   std::optional<int> T, t_temp;
   std::optional<std::string> coding, ets;
@@ -194,7 +194,7 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
   sub.add_option("--model", f->model, "the ANN (backend ann) or SNN (backend reference) model file");
   sub.add_option("--program", f->program, "a compiled program (golden, systemc, rtl)");
   sub.add_option("--arch", f->arch, "architecture spec (systemc, rtl): a file or a name in arch/configs");
-  sub.add_option("--ann-arch", f->ann_arch, "the ANN accelerator spec for energy_j.ann_arch")->capture_default_str();
+  sub.add_option("--ann-arch", f->ann_arch, "the ANN accelerator spec for energy_j.ann_arch; iso: the iso-area partner of --arch (arch/configs/ann_<arch>.yaml, else ann_baseline)")->capture_default_str();
   sub.add_option("--ann", f->ann, "the source ANN model: occupancy grid and the psnr_vs_ann_db baseline (SNN backends)");
   sub.add_option("--data", f->data, "dataset folder (nerf_synthetic layout)")->required();
   sub.add_option("--split", f->split, "train|val|test")->check(CLI::IsMember({"train", "val", "test"}))->capture_default_str();
@@ -435,7 +435,9 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
       shape.rays = st.rays;
       shape.frame_rays = static_cast<uint64_t>(ds.width()) * ds.height();
       shape.samples_per_net = {st.evaluated_net[0], st.evaluated_net[1]};
-      const json a = sim::arch_report(c, *prog, arch::load_arch_named(F.arch), arch::load_arch_named(F.ann_arch), shape);
+      const arch::ArchSpec snn_spec = arch::load_arch_named(F.arch);
+      const json a = sim::arch_report(c, *prog, snn_spec,
+                                      arch::load_arch_named(F.ann_arch == "iso" ? arch::iso_area_ann(snn_spec) : F.ann_arch), shape);
       for (const auto& [k, v] : a.items()) {
         if (k == "energy_j") {
           for (const auto& [ek, ev] : v.items())

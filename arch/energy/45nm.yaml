@@ -20,8 +20,18 @@ comparator:
   - {bits: 8, energy: 0.03 pJ, area: 36 um2, source: "assumption: a comparator is a subtractor, = H14 8b add"}
   - {bits: 32, energy: 0.1 pJ, area: 137 um2, source: "assumption: a comparator is a subtractor, = H14 32b add"}
 register_file:
-  read: {bits: 32, energy: 0.12 pJ, area: 60 um2, source: "assumption: one 32b access of a 16-entry latch RF ≈ 1.2 × H14 32b add (Eyeriss, Chen et al. ISCA 2016: RF access ≈ 1× ALU op); area per 32b word from 6 latches/bit"}
+  # One register file of `size` (a lane's psum/weight registers, the spike FIFO): energy per bit
+  # is interpolated log-log in size between `read`/`write` (this size) and `large`, and scales as
+  # sqrt(size) outside them (bitline/wordline length, the same rule as below the smallest SRAM).
+  size: 64 B
+  read: {bits: 32, energy: 0.12 pJ, area: 60 um2, source: "assumption: one 32b access of a 16-entry (64 B) latch RF ≈ 1.2 × H14 32b add; area per 32b word from 6 latches/bit"}
   write: {bits: 32, energy: 0.15 pJ, area: 60 um2, source: "assumption: write ≈ 1.25 × read (drives the full word)"}
+  large:
+    size: 512 B
+    width_bits: 16
+    read: 0.83 pJ
+    write: 1.0 pJ
+    source: "Eyeriss (Chen, Emer, Sze, ISCA 2016, normalized energy: RF 0.5 KB = 1× a 16b MAC, NoC 2×, 100-500 KB buffer 6×, DRAM 200×): a 0.5 KB RF 16b read = H14 16b mult (0.78 pJ, bits² between 8b and 32b) + 32b add (0.1 pJ) ≈ 0.83 pJ at 45 nm; write = 1.2 × read (assumption)"
 sram:
   - {size: 8 KiB, width_bits: 64, read: 10 pJ, write: 12 pJ, source: "H14: 8 KB cache 64b read 10 pJ; write = 1.2 × read (assumption, CACTI-typical ratio)"}
   - {size: 32 KiB, width_bits: 64, read: 20 pJ, write: 24 pJ, source: "H14: 32 KB cache 64b read 20 pJ; write = 1.2 × read (assumption)"}

@@ -37,6 +37,19 @@ double EnergyTable::cmp_area(uint32_t b) const { return by_width(comparator, b, 
 double EnergyTable::rf_read_j(uint32_t b) const { return rf_read.energy_j * b / rf_read.bits; }
 double EnergyTable::rf_write_j(uint32_t b) const { return rf_write.energy_j * b / rf_write.bits; }
 
+// Per bit of a register file of `bytes`: log-log between the two table points, sqrt outside.
+static double rf_at(const EnergyTable& t, uint64_t bytes, bool write) {
+  const double e0 = (write ? t.rf_write.energy_j : t.rf_read.energy_j) / (write ? t.rf_write.bits : t.rf_read.bits);
+  const double e1 = (write ? t.rf_large.write_j : t.rf_large.read_j) / t.rf_large.width_bits;
+  const double s0 = static_cast<double>(t.rf_size_bytes), s1 = static_cast<double>(t.rf_large.size_bytes);
+  const double s = static_cast<double>(std::max<uint64_t>(bytes, 1));
+  if (s <= s0) return e0 * std::sqrt(s / s0);
+  if (s >= s1) return e1 * std::sqrt(s / s1);
+  return std::exp(std::log(e0) + (std::log(e1) - std::log(e0)) * (std::log(s) - std::log(s0)) / (std::log(s1) - std::log(s0)));
+}
+double EnergyTable::rf_read_j(uint32_t b, uint64_t bytes) const { return rf_at(*this, bytes, false) * b; }
+double EnergyTable::rf_write_j(uint32_t b, uint64_t bytes) const { return rf_at(*this, bytes, true) * b; }
+
 static double sram_at(const std::vector<SramPoint>& pts, uint64_t bytes, uint32_t width, bool write) {
   if (pts.empty()) fail("energy table: no SRAM points");
   auto e = [&](const SramPoint& s) { return (write ? s.write_j : s.read_j) / s.width_bits; };  // per bit
@@ -103,6 +116,7 @@ static void scale(EnergyTable& t, double e, double a, double wire, double leak) 
   for (auto* v : {&t.int_add, &t.int_mult, &t.fp_add, &t.fp_mult, &t.comparator})
     for (auto& w : *v) w.energy_j *= e, w.area_m2 *= a;
   for (auto* w : {&t.rf_read, &t.rf_write}) w->energy_j *= e, w->area_m2 *= a;
+  t.rf_large.read_j *= e, t.rf_large.write_j *= e;
   for (auto& s : t.sram) s.read_j *= e, s.write_j *= e;
   t.sram_bit_area_m2 *= a;
   t.rng_hash.energy_j *= e, t.rng_hash.area_m2 *= a;
@@ -143,9 +157,21 @@ EnergyTable parse_energy(const std::string& text, const std::string& name) {
   t.comparator = widths(r, "comparator");
   {
     schema::Map rf = r.map("register_file");
+    t.rf_size_bytes = rf.size_bytes("size");
     t.rf_read = width_one(rf.map("read"));
     t.rf_write = width_one(rf.map("write"));
+    schema::Map lg = rf.map("large");
+    t.rf_large.size_bytes = lg.size_bytes("size");
+    t.rf_large.width_bits = static_cast<uint32_t>(lg.count("width_bits", 1, 4096));
+    t.rf_large.read_j = lg.energy_j("read");
+    t.rf_large.write_j = lg.energy_j("write");
+    t.rf_large.source = lg.str("source");
+    lg.done();
     rf.done();
+    if (!(t.rf_large.size_bytes > t.rf_size_bytes))
+      fail("{}: register_file.large.size must exceed register_file.size", name);
+    if (!(t.rf_read.energy_j > 0) || !(t.rf_write.energy_j > 0) || !(t.rf_large.read_j > 0) || !(t.rf_large.write_j > 0))
+      fail("{}: register_file: energies must be > 0", name);
   }
   for (auto& p : r.list_of_maps("sram")) {
     SramPoint s;

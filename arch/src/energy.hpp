@@ -33,7 +33,9 @@ struct EnergyTable {
   std::string node;
   std::string source;          // the node's main reference / scaling statement
   std::vector<WidthPoint> int_add, int_mult, fp_add, fp_mult, comparator;
-  WidthPoint rf_read, rf_write;  // one register-file access of `bits`
+  WidthPoint rf_read, rf_write;  // one access of `bits` to a register file of rf_size_bytes
+  uint64_t rf_size_bytes = 0;
+  SramPoint rf_large;            // a larger register file (per-access energy at its width)
   std::vector<SramPoint> sram;
   double sram_bit_area_m2 = 0;   // per bit, array efficiency included
   std::string sram_area_source;
@@ -53,8 +55,12 @@ struct EnergyTable {
   double add_area(uint32_t bits) const;
   double mult_area(uint32_t bits) const;
   double cmp_area(uint32_t bits) const;
-  double rf_read_j(uint32_t bits) const;   // linear in bits from rf_read
+  double rf_read_j(uint32_t bits) const;   // linear in bits from rf_read (a rf_size_bytes file)
   double rf_write_j(uint32_t bits) const;
+  // One access of `bits` to a register file of `file_bytes`: per bit log-log in size between
+  // rf_size_bytes and rf_large, sqrt(size) outside them.
+  double rf_read_j(uint32_t bits, uint64_t file_bytes) const;
+  double rf_write_j(uint32_t bits, uint64_t file_bytes) const;
   // One SRAM access of `width_bits` to a bank of `bank_bytes`: log-log interpolation over size
   // at the table width, then linear in width.
   double sram_read_j(uint64_t bank_bytes, uint32_t width_bits) const;

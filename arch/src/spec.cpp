@@ -161,6 +161,11 @@ ArchSpec load_arch_named(const std::string& name_or_path) {
   return load_arch(source_dir() + "/arch/configs/" + name_or_path + ".yaml");
 }
 
+std::string iso_area_ann(const ArchSpec& snn) {
+  const std::string pair = "ann_" + snn.name;
+  return std::ifstream(source_dir() + "/arch/configs/" + pair + ".yaml") ? pair : "ann_baseline";
+}
+
 std::string canonical_text(const ArchSpec& a) {
   std::string s;
   auto kv = [&](const char* k, const std::string& v) { s += std::string(k) + "=" + v + "\n"; };

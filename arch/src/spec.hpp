@@ -84,6 +84,10 @@ ArchSpec load_arch(const std::string& path);
 // `name_or_path`: a file path, or a config name resolved in arch/configs/ of the source tree.
 ArchSpec load_arch_named(const std::string& name_or_path);
 
+// The ANN baseline of equal area to an SNN spec: arch/configs/ann_<name>.yaml when it exists
+// (ann_default, ann_large), else ann_baseline.
+std::string iso_area_ann(const ArchSpec& snn);
+
 // The canonical text: one `key=value` line per field in a fixed order, integers in decimal,
 // enums lower case. Two specs are the same architecture iff their canonical texts are equal.
 std::string canonical_text(const ArchSpec& a);

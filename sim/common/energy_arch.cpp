@@ -1,9 +1,12 @@
 #include "sim/common/energy_arch.hpp"
 
+#include "sim/common/ann_tiled.hpp"
 #include "workloads/io/error.hpp"
 
 #include <algorithm>
 #include <cmath>
+
+#include <fmt/format.h>
 
 namespace spikenerf::sim {
 
@@ -36,59 +39,198 @@ double bits_write(const arch::EnergyTable& t, const arch::SramSpec& s) {
 }  // namespace
 
 json ArchEnergy::to_json() const {
-  return {{"total", total_j}, {"dynamic", dynamic_j}, {"leakage", leakage_j},
+  return {{"total", total_j}, {"dynamic", dynamic_j}, {"leakage", leakage_j}, {"leakage_ungated", leakage_ungated_j},
           {"per_component", per_component}, {"per_layer", per_layer}, {"cycles", cycles}};
 }
 
 json ArchArea::to_json() const { return {{"total", total_mm2}, {"per_component", per_component}}; }
 
-// Per-bit SRAM energy × bits moved: an access of w bits costs sram_*_j(bank, w), so one word of
-// b bits costs b/w of an access (accesses are packed, docs/isa.md counts words).
-ArchEnergy snn_arch_energy(const Counters& c, const isa::Program& p, const arch::ArchSpec& a,
-                           const arch::EnergyTable& t) {
+namespace {
+// Neurons of layer `n_out` on core `c` (docs/architecture.md, "Mapping").
+uint64_t neurons_on(uint64_t n_out, uint32_t cores, uint32_t c) {
+  const uint64_t n_c = (n_out + cores - 1) / cores;
+  const uint64_t lo = n_c * c;
+  return lo >= n_out ? 0 : std::min<uint64_t>(n_c, n_out - lo);
+}
+// Bits a layer step reads from the spike buffer (signed inputs are 2 bits: fire and sign).
+uint64_t src_bits(const isa::LayerDesc& d) {
+  uint64_t b = 0;
+  for (const auto& s : d.src) b += uint64_t{s.n} * (s.kind == isa::SrcKind::INPUT ? 2 : 1);
+  return b;
+}
+uint64_t spike_vector_bits(const isa::Network& n) {
+  uint64_t b = 2 * uint64_t{n.consts.n_inputs};
+  for (const auto& d : n.layers)
+    if (d.kind == isa::LayerKind::IF) b += d.n_out;
+  return b;
+}
+uint64_t input_bits_per_sample(const isa::Network& n) {
+  return uint64_t{n.consts.n_inputs} * (n.consts.coding == isa::Coding::DETERMINISTIC ? 64 : 32);
+}
+double per_bit_rd(const arch::EnergyTable& t, uint64_t bytes) { return t.sram_read_j(std::max<uint64_t>(bytes, 1), 64) / 64; }
+double per_bit_wr(const arch::EnergyTable& t, uint64_t bytes) { return t.sram_write_j(std::max<uint64_t>(bytes, 1), 64) / 64; }
+}  // namespace
+
+SnnBuffers snn_buffers(const isa::Program& p, const arch::ArchSpec& a) {
+  SnnBuffers b;
+  uint64_t bias_core = 0;
+  for (uint32_t c = 0; c < a.cores; ++c) {
+    uint64_t n = 0;
+    for (const auto& net : p.nets)
+      for (const auto& d : net.layers) n += neurons_on(d.n_out, a.cores, c);
+    bias_core = std::max(bias_core, n * 4);
+  }
+  b.bias_bytes = bias_core;
+  for (const auto& net : p.nets) {
+    b.spike_bytes = std::max<uint64_t>(b.spike_bytes, (uint64_t{a.packet.samples} * spike_vector_bits(net) + 7) / 8);
+    b.input_bytes = std::max<uint64_t>(b.input_bytes, uint64_t{a.packet.samples} * input_bits_per_sample(net) / 8);
+  }
+  return b;
+}
+
+// The event dataflow (docs/isa.md, LAYER): per layer step of a sample, each non-zero source
+// spike reads one weight word per neuron; every neuron reads its bias and vmem, adds, compares
+// and writes vmem back; the step reads the source spike vectors and writes its own. The
+// per-layer step count is Counters::sample_steps when every layer runs once per ENC.
+SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const arch::ArchSpec& a) {
+  SnnAccesses x;
+  const double steps = static_cast<double>(c.sample_steps);
+  // Per step of one sample, averaged over the program's networks (they share one shape in
+  // every shipped model; the counters are summed over networks).
+  double words = 0, srd = 0, swr = 0, inrd = 0, inwr = 0;
+  for (const auto& net : p.nets) {
+    for (const auto& d : net.layers) words += d.n_out, srd += static_cast<double>(src_bits(d));
+    swr += static_cast<double>(spike_vector_bits(net));
+    inrd += 32.0 * net.consts.n_inputs;
+    if (net.consts.coding == isa::Coding::DETERMINISTIC) inrd += 32.0 * net.consts.n_inputs, inwr += 32.0 * net.consts.n_inputs;
+  }
+  const double nn = std::max<size_t>(p.nets.size(), 1);
+  words /= nn, srd /= nn, swr /= nn, inrd /= nn, inwr /= nn;
+  // Layer steps: exact when bias_add = sample_steps × Σ n_out, else scaled to bias_add.
+  const double layer_scale = words > 0 && steps > 0 ? static_cast<double>(c.bias_add) / (words * steps) : 1.0;
+  x.weight_rd = static_cast<double>(c.weight_reads) * a.weight_bits;
+  x.bias_rd = static_cast<double>(c.bias_add) * 32;
+  x.vmem_rd = static_cast<double>(c.vmem_reads) * a.vmem_bits;
+  x.vmem_wr = static_cast<double>(c.vmem_writes) * a.vmem_bits;
+  x.spike_rd = steps * srd * layer_scale;
+  x.spike_wr = steps * swr;
+  x.input_rd = steps * inrd;
+  x.input_wr = steps * inwr;
+  // The lane's psum is one 32-bit register: read and written by every add.
+  x.psum.reads = x.psum.writes = static_cast<double>(c.ac);
+  x.psum.bits = 32, x.psum.bytes = 4;
+  x.adds = static_cast<double>(c.ac);
+  x.neuron_updates = static_cast<double>(c.bias_add);
+  x.rng_calls = static_cast<double>(c.rng_calls);
+  for (const auto& net : p.nets)
+    if (c.rng_calls == 0 && net.consts.coding == isa::Coding::DETERMINISTIC)
+      x.det_encodes = std::max(x.det_encodes, steps * net.consts.n_inputs);
+  x.spikes = static_cast<double>(c.spikes);
+  x.input_spikes = static_cast<double>(c.input_spikes);
+  x.ets = static_cast<double>(c.ets_stopped + c.ets_continued);
+  x.samples = static_cast<double>(c.samples);
+  const auto it = c.busy.find("controller");
+  x.instructions = it == c.busy.end() ? 0.0 : static_cast<double>(it->second);
+  x.cycles = c.cycles;
+  x.busy = c.busy;
+  return x;
+}
+
+// Leakage (docs/architecture.md, "Leakage and power gating"): every block leaks area ×
+// density while powered. A core's logic (lanes, FIFO, router port) is power-gated outside its
+// busy cycles, the encoder and ETS unit outside theirs; SRAM banks that hold data retain it
+// (leak every cycle), banks that hold nothing are off; controller and output unit never gate.
+static double gated_leakage_j(const SnnAccesses& x, const isa::Program& p, const arch::ArchSpec& a, const arch::EnergyTable& t) {
+  if (x.cycles == 0 || a.clock_hz == 0) return 0.0;
+  const ArchArea ar = snn_arch_area(a, t);
+  const double w = t.leakage_w_per_m2 * 1e-6 / static_cast<double>(a.clock_hz);  // J per mm² per cycle
+  const double cyc = static_cast<double>(x.cycles);
+  auto busy = [&](const std::string& k) {
+    const auto it = x.busy.find(k);
+    return it == x.busy.end() ? 0.0 : std::min(cyc, static_cast<double>(it->second));
+  };
+  double j = (ar.per_component.at("controller") + ar.per_component.at("output")) * cyc * w;
+  j += ar.per_component.at("encoder") * busy("encoder") * w + ar.per_component.at("ets") * busy("ets") * w;
+  const double core_logic =
+      (ar.per_component.at("ac_lanes") + ar.per_component.at("spike_fifo") + ar.per_component.at("router")) / a.cores;
+  const double wbank = ar.per_component.at("weight_sram") / (double(a.cores) * a.weight_sram.banks);
+  const double vbank = ar.per_component.at("vmem_sram") / (double(a.cores) * a.vmem_sram.banks);
+  for (uint32_t c = 0; c < a.cores; ++c) {
+    j += core_logic * busy(fmt::format("core{}", c)) * w;
+    uint64_t wbytes = 0, vbytes = 0;
+    for (const auto& net : p.nets) {
+      uint64_t v = 0;
+      for (const auto& d : net.layers) {
+        const uint64_t m = neurons_on(d.n_out, a.cores, c);
+        wbytes += m * d.fan_in() * a.weight_bits / 8;
+        v += m * a.packet.samples * a.vmem_bits / 8;
+      }
+      vbytes = std::max(vbytes, v);
+    }
+    auto banks = [](uint64_t used, const arch::SramSpec& s) {
+      return static_cast<double>(std::min<uint64_t>(s.banks, (used + s.bank_bytes() - 1) / s.bank_bytes()));
+    };
+    j += (banks(wbytes, a.weight_sram) * wbank + banks(vbytes, a.vmem_sram) * vbank) * cyc * w;
+  }
+  return j;
+}
+
+ArchEnergy snn_price(const SnnAccesses& x, const isa::Program& p, const arch::ArchSpec& a, const arch::EnergyTable& t,
+                     double k) {
   if (a.kind != arch::Kind::SNN) fail("energy_arch: arch {} is not an SNN spec", a.name);
   ArchEnergy e;
   auto& pc = e.per_component;
-  const double wb = a.weight_bits, vb = a.vmem_bits;
-  const double spikes = static_cast<double>(c.spikes), in_spikes = static_cast<double>(c.input_spikes);
+  const SnnBuffers b = snn_buffers(p, a);
   const double links = arch::broadcast_links(a.router.topology, a.cores);
-  pc["weight_sram"] = static_cast<double>(c.weight_reads) * wb * bits_read(t, a.weight_sram);
-  pc["vmem_sram"] = static_cast<double>(c.vmem_reads) * vb * bits_read(t, a.vmem_sram) +
-                    static_cast<double>(c.vmem_writes) * vb * bits_write(t, a.vmem_sram);
-  // AC lanes: one psum add + psum register write per AC; per neuron update one bias add and
-  // one threshold compare (the reset subtract is the compare's result).
-  pc["ac_lanes"] = static_cast<double>(c.ac) * (t.add_j(kPsumBits) + t.rf_write_j(kPsumBits)) +
-                   static_cast<double>(c.bias_add) * (t.add_j(a.vmem_bits) + t.cmp_j(a.vmem_bits));
-  // Encoder: Poisson = one hash + one compare per input per step; deterministic = an
-  // accumulator add and register read/write per input per step.
-  uint64_t det_inputs = 0;
-  if (c.rng_calls == 0)
-    for (const auto& n : p.nets)
-      if (n.consts.coding == isa::Coding::DETERMINISTIC) det_inputs = std::max<uint64_t>(det_inputs, n.consts.n_inputs);
-  pc["encoder"] = static_cast<double>(c.rng_calls) * (t.rng_hash.energy_j + t.cmp_j(32)) +
-                  static_cast<double>(c.sample_steps * det_inputs) *
-                      (t.add_j(32) + t.rf_read_j(32) + t.rf_write_j(32));
+  pc["weight_sram"] = k * x.weight_rd * bits_read(t, a.weight_sram);
+  pc["bias_sram"] = k * x.bias_rd * per_bit_rd(t, b.bias_bytes);
+  pc["vmem_sram"] = k * (x.vmem_rd * bits_read(t, a.vmem_sram) + x.vmem_wr * bits_write(t, a.vmem_sram));
+  pc["spike_buffer"] = k * (x.spike_rd * per_bit_rd(t, b.spike_bytes) + x.spike_wr * per_bit_wr(t, b.spike_bytes));
+  pc["input_buffer"] = k * (x.input_rd * per_bit_rd(t, b.input_bytes) + x.input_wr * per_bit_wr(t, b.input_bytes));
+  double rf = 0;
+  for (const auto* r : {&x.psum, &x.weight, &x.vmem})
+    rf += r->reads * t.rf_read_j(r->bits, r->bytes) + r->writes * t.rf_write_j(r->bits, r->bytes);
+  pc["registers"] = rf;
+  // AC lanes: one int32 add per AC; per neuron update one bias add and one threshold compare
+  // (the reset subtract is the compare's result).
+  pc["ac_lanes"] = x.adds * t.add_j(kPsumBits) + x.neuron_updates * (t.add_j(a.vmem_bits) + t.cmp_j(a.vmem_bits));
+  pc["encoder"] = x.rng_calls * (t.rng_hash.energy_j + t.cmp_j(32)) + x.det_encodes * t.add_j(32);
   // Spikes: FIFO write + read of the address, then `links` router hops to reach every core.
-  pc["spike_fifo"] = spikes * (t.rf_write_j(kSpikeAddrBits) + t.rf_read_j(kSpikeAddrBits));
-  pc["router"] = (spikes + in_spikes) * links * t.router_hop.energy_j;
-  const double ets = static_cast<double>(c.ets_stopped + c.ets_continued);
-  pc["ets"] = ets * (t.mult_j(kEtsMulBits) + t.add_j(kEtsAddBits) + t.cmp_j(kEtsAddBits));
-  pc["output"] = static_cast<double>(c.samples) * kLutPerSample * t.lut.energy_j;
-  const auto it = c.busy.find("controller");
-  const double issued = it == c.busy.end() ? 0.0 : static_cast<double>(it->second);
-  pc["controller"] = issued * t.rf_read_j(32);
+  const uint64_t fifo_bytes = uint64_t{a.spike_fifo.depth} * kSpikeAddrBits / 8;
+  pc["spike_fifo"] = x.spikes * (t.rf_write_j(kSpikeAddrBits, fifo_bytes) + t.rf_read_j(kSpikeAddrBits, fifo_bytes));
+  pc["router"] = (x.spikes + x.input_spikes) * links * t.router_hop.energy_j;
+  pc["ets"] = x.ets * (t.mult_j(kEtsMulBits) + t.add_j(kEtsAddBits) + t.cmp_j(kEtsAddBits));
+  pc["output"] = x.samples * kLutPerSample * t.lut.energy_j;
+  pc["controller"] = x.instructions * t.rf_read_j(32);
+  e.cycles = x.cycles;
+  e.dynamic_j = 0;
+  for (const auto& kv : pc) e.dynamic_j += kv.second;
+  e.leakage_j = gated_leakage_j(x, p, a, t);
+  e.leakage_ungated_j = x.cycles == 0 || a.clock_hz == 0
+                            ? 0.0
+                            : snn_arch_area(a, t).total_mm2 * 1e-6 * t.leakage_w_per_m2 * static_cast<double>(x.cycles) /
+                                  static_cast<double>(a.clock_hz);
+  pc["leakage"] = e.leakage_j;
+  e.total_j = e.dynamic_j + e.leakage_j;
+  return e;
+}
 
-  // Synaptic energy per layer: its ACs (weight read, add, register) and the spikes it emits.
+ArchEnergy snn_arch_energy(const Counters& c, const isa::Program& p, const arch::ArchSpec& a,
+                           const arch::EnergyTable& t) {
+  ArchEnergy e = snn_price(snn_event_accesses(c, p, a), p, a, t);
+  // Synaptic energy per layer: its ACs (weight read, add, psum register) and the spikes it emits.
   const size_t L = std::max(c.ac_per_layer.size(), c.spikes_per_layer.size());
   e.per_layer.assign(L, 0.0);
-  const double per_ac = wb * bits_read(t, a.weight_sram) + t.add_j(kPsumBits) + t.rf_write_j(kPsumBits);
-  const double per_spike = t.rf_write_j(kSpikeAddrBits) + t.rf_read_j(kSpikeAddrBits) + links * t.router_hop.energy_j;
+  const double links = arch::broadcast_links(a.router.topology, a.cores);
+  const uint64_t fifo_bytes = uint64_t{a.spike_fifo.depth} * kSpikeAddrBits / 8;
+  const double per_ac = a.weight_bits * bits_read(t, a.weight_sram) + t.add_j(kPsumBits) + t.rf_read_j(kPsumBits, 4) +
+                        t.rf_write_j(kPsumBits, 4);
+  const double per_spike = t.rf_write_j(kSpikeAddrBits, fifo_bytes) + t.rf_read_j(kSpikeAddrBits, fifo_bytes) +
+                           links * t.router_hop.energy_j;
   for (size_t l = 0; l < L; ++l) {
     if (l < c.ac_per_layer.size()) e.per_layer[l] += static_cast<double>(c.ac_per_layer[l]) * per_ac;
     if (l < c.spikes_per_layer.size()) e.per_layer[l] += static_cast<double>(c.spikes_per_layer[l]) * per_spike;
   }
-  e.cycles = c.cycles;
-  sum_up(e, snn_arch_area(a, t).total_mm2 * 1e-6 * t.leakage_w_per_m2, static_cast<double>(a.clock_hz));
   return e;
 }
 
@@ -111,52 +253,31 @@ ArchArea snn_arch_area(const arch::ArchSpec& a, const arch::EnergyTable& t) {
 }
 
 uint64_t ann_arch_cycles(const isa::Program& p, const std::vector<uint64_t>& spn, const arch::ArchSpec& ann) {
-  if (!ann.mac_array) fail("energy_arch: arch {} has no mac_array", ann.name);
-  uint64_t cyc = 0;
-  for (size_t k = 0; k < p.nets.size() && k < spn.size(); ++k)
-    for (const auto& d : p.nets[k].layers) {
-      const uint64_t batches = (spn[k] + ann.mac_array->rows - 1) / ann.mac_array->rows;
-      const uint64_t tiles = (d.n_out + ann.mac_array->cols - 1) / ann.mac_array->cols;
-      cyc += batches * tiles * d.fan_in();
-    }
-  return cyc;
+  return ann_tiled(p, spn, ann).cycles;
 }
 
-// The ANN on a rows × cols MAC array: weights are fetched once per batch of `rows` samples
-// (reuse across the array's rows); each sample reads its fan_in activations once per column
-// tile and writes n_out activations. Activations are weight_bits wide.
+// The ANN on the tiled MAC array (sim/common/ann_tiled): per MAC a weight_bits multiply and an
+// int32 add, two operand pipeline registers latched and the PE's 32-bit accumulator read and
+// written; the SRAM traffic of the tiling; ReLU a compare. The whole array leaks every cycle
+// (it is busy for all of them, at the utilisation the tiling gives).
 ArchEnergy ann_arch_energy(const isa::Program& p, const std::vector<uint64_t>& spn, const arch::ArchSpec& a,
-                           const arch::EnergyTable& t) {
-  if (a.kind != arch::Kind::ANN || !a.mac_array) fail("energy_arch: arch {} is not an ANN (mac_array) spec", a.name);
+                           const arch::EnergyTable& t, double k) {
+  const AnnTiled x = ann_tiled(p, spn, a);
   ArchEnergy e;
   auto& pc = e.per_component;
-  double macs = 0, wreads = 0, areads = 0, awrites = 0, relus = 0, samples = 0, tile_ops = 0;
-  size_t L = 0;
-  for (size_t k = 0; k < p.nets.size() && k < spn.size(); ++k) {
-    const double S = static_cast<double>(spn[k]);
-    samples += S;
-    const double batches = std::ceil(S / a.mac_array->rows);
-    L = std::max(L, p.nets[k].layers.size());
-    for (const auto& d : p.nets[k].layers) {
-      const double fi = d.fan_in(), no = d.n_out;
-      macs += S * fi * no;
-      wreads += batches * fi * no;
-      areads += S * fi * std::ceil(no / a.mac_array->cols);
-      awrites += S * no;
-      if (d.kind == isa::LayerKind::IF) relus += S * no;
-      tile_ops += batches * std::ceil(no / a.mac_array->cols);
-    }
-  }
-  const double wb = a.weight_bits;
-  pc["mac_array"] = macs * (t.mult_j(a.weight_bits) + t.add_j(32));
-  pc["weight_sram"] = wreads * wb * bits_read(t, a.weight_sram);
-  pc["act_sram"] = areads * wb * bits_read(t, a.vmem_sram) + awrites * wb * bits_write(t, a.vmem_sram);
-  pc["activation"] = relus * t.cmp_j(a.weight_bits);
-  pc["output"] = samples * kLutPerSample * t.lut.energy_j;
-  e.cycles = ann_arch_cycles(p, spn, a);
-  pc["controller"] = tile_ops * t.rf_read_j(32);  // one instruction per (sample batch, column tile)
+  const uint32_t wb = a.weight_bits;
+  pc["mac_array"] = static_cast<double>(x.macs) * (t.mult_j(wb) + t.add_j(kPsumBits));
+  pc["registers"] = x.pipe_reg_writes * t.rf_write_j(wb, wb / 8) + x.acc_reads * t.rf_read_j(kPsumBits, 4) +
+                    x.acc_writes * t.rf_write_j(kPsumBits, 4);
+  pc["weight_sram"] = k * x.weight_rd * bits_read(t, a.weight_sram);
+  pc["act_sram"] = k * (x.act_rd * bits_read(t, a.vmem_sram) + x.act_wr * bits_write(t, a.vmem_sram));
+  pc["activation"] = x.relus * t.cmp_j(wb);
+  pc["output"] = x.samples * kLutPerSample * t.lut.energy_j;
+  pc["controller"] = static_cast<double>(x.tiles) * t.rf_read_j(32);  // one instruction per (sample batch, column tile)
+  e.cycles = x.cycles;
   e.per_layer.clear();
   sum_up(e, ann_arch_area(a, t).total_mm2 * 1e-6 * t.leakage_w_per_m2, static_cast<double>(a.clock_hz));
+  e.leakage_ungated_j = e.leakage_j;
   return e;
 }
 
@@ -216,8 +337,19 @@ json arch_report(const Counters& c, const isa::Program& p, const arch::ArchSpec&
   aj["arch"] = ann.name;
   aj["node"] = at.node;
   aj["latency_s"] = static_cast<double>(ae.cycles) / static_cast<double>(ann.clock_hz);
+  aj["tiling"] = ann_tiled(p, spn, ann).to_json();
+  const SnnBuffers bufs = snn_buffers(p, snn);
+  sj["buffers_bytes"] = {{"bias_per_core", bufs.bias_bytes}, {"spike_buffer", bufs.spike_bytes},
+                         {"input_buffer", bufs.input_bytes}};
+  // Sensitivity of ANN/SNN to the SRAM energy per bit (every SRAM of both machines scaled).
+  json sens = json::object();
+  const SnnAccesses sx = snn_event_accesses(c, p, snn);
+  for (const double k : {0.5, 2.0}) {
+    const double s_j = snn_price(sx, p, snn, st, k).total_j, a_j = ann_arch_energy(p, spn, ann, at, k).total_j;
+    sens[fmt::format("sram_x{}", k)] = {{"snn", s_j}, {"ann", a_j}, {"ratio_ann_over_snn", s_j > 0 ? a_j / s_j : 0.0}};
+  }
   j["energy_j"] = {{"snn_arch", sj}, {"ann_arch", aj},
-                   {"ratio_ann_over_snn", se.total_j > 0 ? ae.total_j / se.total_j : 0.0}};
+                   {"ratio_ann_over_snn", se.total_j > 0 ? ae.total_j / se.total_j : 0.0}, {"sensitivity", sens}};
   j["area_mm2"] = {{"snn", snn_arch_area(snn, st).to_json()}, {"ann", ann_arch_area(ann, at).to_json()}};
   return j;
 }

@@ -21,6 +21,7 @@ namespace spikenerf::sim {
 struct ArchEnergy {
   double total_j = 0;
   double dynamic_j = 0, leakage_j = 0;
+  double leakage_ungated_j = 0;                 // the same area leaking for every cycle
   std::map<std::string, double> per_component;  // joules, leakage included as "leakage"
   std::vector<double> per_layer;                // synaptic energy per layer descriptor (SNN)
   uint64_t cycles = 0;
@@ -33,6 +34,50 @@ struct ArchArea {
   nlohmann::json to_json() const;
 };
 
+// What one SNN run moves through each memory level and unit (docs/architecture.md, "Arch
+// energy model"): memories in bits, register files and units in accesses. The event
+// dataflow's come from a backend's counters (snn_event_accesses); a dataflow model
+// (sim/common/dataflow_model) produces the same structure for other loop orders, and one
+// function prices both (snn_price), so every dataflow is charged from one table.
+struct SnnAccesses {
+  // Memories (bits).
+  double weight_rd = 0;             // weight SRAM
+  double bias_rd = 0;               // bias memory (int32 per neuron update or per reuse window)
+  double vmem_rd = 0, vmem_wr = 0;  // vmem SRAM
+  double spike_rd = 0, spike_wr = 0;  // spike buffer: source vectors read per layer step, vectors written
+  double input_rd = 0, input_wr = 0;  // packet memory: input rates (and deterministic accumulators)
+  // Register files (accesses of `bits`, to a file of `bytes` per lane).
+  struct Rf {
+    double reads = 0, writes = 0;
+    uint32_t bits = 32;
+    uint64_t bytes = 4;
+  };
+  Rf psum, weight, vmem;
+  // Units (operations).
+  double adds = 0;           // one per AC (psum += w)
+  double neuron_updates = 0; // bias add + threshold compare
+  double rng_calls = 0, det_encodes = 0;  // encoder: hash + compare, or accumulator add
+  double spikes = 0, input_spikes = 0;    // FIFO write/read, router hops
+  double ets = 0, samples = 0, instructions = 0;
+  // Time and the busy cycles per unit that gate leakage (docs/architecture.md).
+  uint64_t cycles = 0;
+  std::map<std::string, uint64_t> busy;
+};
+
+// Bytes of the program-sized memories the SNPU needs beside the spec's SRAMs: per core the
+// biases of its neurons, per packet the spike vectors (signed inputs 2 bits, IF outputs 1 bit
+// per sample) and the input rates (32 bits, + 32-bit accumulator when deterministic).
+struct SnnBuffers {
+  uint64_t bias_bytes = 0, spike_bytes = 0, input_bytes = 0;
+};
+SnnBuffers snn_buffers(const isa::Program& p, const arch::ArchSpec& a);
+
+// The event dataflow's accesses from the backend's counters (today's SNPU loop order).
+SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const arch::ArchSpec& a);
+// Prices accesses with the table; `sram_scale` multiplies every SRAM energy (sensitivity).
+ArchEnergy snn_price(const SnnAccesses& x, const isa::Program& p, const arch::ArchSpec& a, const arch::EnergyTable& t,
+                     double sram_scale = 1.0);
+
 // SNN on an SNPU spec: `c` are the backend's counters summed over every network of `p`.
 ArchEnergy snn_arch_energy(const Counters& c, const isa::Program& p, const arch::ArchSpec& a,
                            const arch::EnergyTable& t);
@@ -40,10 +85,11 @@ ArchArea snn_arch_area(const arch::ArchSpec& a, const arch::EnergyTable& t);
 
 // The ANN (same layer shapes as the program's networks) on a MAC-array spec; `samples_per_net`
 // is the number of samples each network of `p` evaluated.
+// `sram_scale` multiplies every SRAM energy (sensitivity).
 ArchEnergy ann_arch_energy(const isa::Program& p, const std::vector<uint64_t>& samples_per_net,
-                           const arch::ArchSpec& ann, const arch::EnergyTable& t);
+                           const arch::ArchSpec& ann, const arch::EnergyTable& t, double sram_scale = 1.0);
 ArchArea ann_arch_area(const arch::ArchSpec& ann, const arch::EnergyTable& t);
-// The ANN's cycles on the MAC array: Σ_l ceil(samples/rows) · ceil(n_out/cols) · fan_in.
+// The ANN's cycles on the MAC array (sim/common/ann_tiled).
 uint64_t ann_arch_cycles(const isa::Program& p, const std::vector<uint64_t>& samples_per_net,
                          const arch::ArchSpec& ann);
 

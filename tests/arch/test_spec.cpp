@@ -89,13 +89,16 @@ TEST(ArchSpec, HashIsCanonical) {
 }
 
 TEST(ArchSpec, ShippedConfigsLoad) {
-  for (const char* n : {"default", "small", "large", "ann_baseline"}) {
+  for (const char* n : {"default", "small", "large", "ann_baseline", "ann_default", "ann_large"}) {
     const ArchSpec a = load_arch_named(n);
     EXPECT_EQ(a.name, n);
     EXPECT_NO_THROW(load_energy_named(a.tech_node)) << n;
   }
   EXPECT_EQ(load_arch_named("ann_baseline").kind, Kind::ANN);
   EXPECT_EQ(load_arch_named("ann_baseline").mac_array->rows, 16u);
+  EXPECT_EQ(iso_area_ann(load_arch_named("default")), "ann_default");
+  EXPECT_EQ(iso_area_ann(load_arch_named("large")), "ann_large");
+  EXPECT_EQ(iso_area_ann(load_arch_named("small")), "ann_baseline");
 }
 
 TEST(EnergyTable, HorowitzNumbers) {
@@ -117,6 +120,14 @@ TEST(EnergyTable, HorowitzNumbers) {
   EXPECT_LT(t.sram_read_j(16384, 64), t.sram_read_j(32768, 64));
   EXPECT_GT(t.sram_read_j(16384, 64), t.sram_read_j(8192, 64));
   EXPECT_GT(t.sram_write_j(16384, 64), t.sram_read_j(16384, 64));
+  // Register files: the 64 B point, Eyeriss's 0.5 KB point (0.83 pJ per 16 b), log-log between
+  // them per bit, sqrt(size) below (a 4 B register: a quarter of the 64 B file's energy).
+  EXPECT_NEAR(t.rf_read_j(32, 64), 0.12e-12, 1e-18);
+  EXPECT_NEAR(t.rf_read_j(16, 512), 0.83e-12, 1e-18);
+  EXPECT_NEAR(t.rf_read_j(32, 4), 0.03e-12, 1e-18);
+  EXPECT_NEAR(t.rf_write_j(32, 4), 0.0375e-12, 1e-18);
+  const double mid = std::sqrt((0.12e-12 / 32) * (0.83e-12 / 16));  // 181 B is the log-midpoint of 64 and 512
+  EXPECT_NEAR(t.rf_read_j(1, 181), mid, mid * 1e-3);
   EXPECT_GT(t.sram_area(65536), 0.3e-6);  // 64 KiB ≈ 0.37 mm²
   EXPECT_LT(t.sram_area(65536), 0.4e-6);
 }

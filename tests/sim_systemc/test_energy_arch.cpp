@@ -1,10 +1,12 @@
 #include "arch/src/energy.hpp"
 #include "arch/src/spec.hpp"
+#include "sim/common/ann_tiled.hpp"
 #include "sim/common/energy_arch.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 using namespace spikenerf;
 using namespace spikenerf::sim;
@@ -39,23 +41,62 @@ TEST(EnergyArch, SnnHandNumbers) {
   const ArchEnergy e = snn_arch_energy(c, two_layer(), a, t);
   // 32 KiB, 128 b: 2 × 20 pJ per access, a 16-bit weight is 1/8 of it: 5 pJ.
   EXPECT_NEAR(e.per_component.at("weight_sram"), 1000 * 5e-12, 1e-15);
-  // Per AC: int32 add 0.1 pJ + psum register write 0.15 pJ.
-  EXPECT_NEAR(e.per_component.at("ac_lanes"), 1000 * 0.25e-12, 1e-16);
-  EXPECT_NEAR(e.per_layer[0], 1000 * 5.25e-12, 1e-15);
+  // Per AC: int32 add 0.1 pJ; the psum is one 4-byte register, read and written: the 64 B
+  // file's 0.12 / 0.15 pJ scaled by sqrt(4 / 64) = 1/4.
+  EXPECT_NEAR(e.per_component.at("ac_lanes"), 1000 * 0.1e-12, 1e-16);
+  EXPECT_NEAR(e.per_component.at("registers"), 1000 * (0.03e-12 + 0.0375e-12), 1e-16);
+  EXPECT_NEAR(e.per_layer[0], 1000 * 5.1675e-12, 1e-15);
   EXPECT_EQ(e.per_component.at("router"), 0.0);
   EXPECT_EQ(e.leakage_j, 0.0);  // no cycles
-  EXPECT_NEAR(e.total_j, 1000 * 5.25e-12, 1e-15);
-  // Leakage: area × 20 mW/mm² × cycles / clock.
+  EXPECT_NEAR(e.total_j, 1000 * 5.1675e-12, 1e-15);
+  // Leakage: area × 20 mW/mm² × time for what is powered. Nothing busy: controller and output
+  // leak all 1 ms; every core's weights (≤ 10 B) and vmem state (2 neurons × 1024 samples ×
+  // 4 B = 8 KiB ≤ one 16 KiB bank) fill one of its two banks of each SRAM, the other is off.
   c.cycles = 500000;  // 1 ms at 500 MHz
   const ArchEnergy f = snn_arch_energy(c, two_layer(), a, t);
-  const double area = snn_arch_area(a, t).total_mm2;
-  EXPECT_NEAR(f.leakage_j, area * 20e-3 * 1e-3, 1e-12);
-  EXPECT_GT(area, 4 * 0.36);  // four 64 KiB weight SRAMs alone are ≈ 0.37 mm² each
+  const auto ar = snn_arch_area(a, t).per_component;
+  const double on = ar.at("controller") + ar.at("output") + 0.5 * (ar.at("weight_sram") + ar.at("vmem_sram"));
+  EXPECT_NEAR(f.leakage_j, on * 20e-3 * 1e-3, 1e-12);
+  EXPECT_NEAR(f.leakage_ungated_j, snn_arch_area(a, t).total_mm2 * 20e-3 * 1e-3, 1e-12);
+  EXPECT_GT(snn_arch_area(a, t).total_mm2, 4 * 0.36);  // four 64 KiB weight SRAMs alone are ≈ 0.37 mm² each
+  // A core's logic (lanes, FIFO, router port: a quarter of each) leaks only while busy.
+  c.busy = {{"core0", 250000}};
+  const ArchEnergy g0 = snn_arch_energy(c, two_layer(), a, t);
+  const double logic = (ar.at("ac_lanes") + ar.at("spike_fifo") + ar.at("router")) / 4;
+  EXPECT_NEAR(g0.leakage_j - f.leakage_j, logic * 20e-3 * 0.5e-3, 1e-12);
   // Spikes cost FIFO + ring hops (C − 1 = 3 links).
   c = Counters{};
   c.spikes = 10;
   const ArchEnergy g = snn_arch_energy(c, two_layer(), a, t);
   EXPECT_NEAR(g.per_component.at("router"), 10 * 3 * 3.5e-12, 1e-16);
+}
+
+// The reads the SNPU does beside weights and vmem: per sample step the input rates (32 bits
+// each), per layer step the source spike vectors (inputs 2 bits) and the biases.
+TEST(EnergyArch, SnnBufferReads) {
+  const arch::ArchSpec a = arch::load_arch_named("default");
+  const arch::EnergyTable t = arch::load_energy_named("45nm");
+  Counters c;
+  c.sample_steps = 10;
+  c.bias_add = 10 * 7;  // n_out 3 + 4 per step
+  const ArchEnergy e = snn_arch_energy(c, two_layer(), a, t);
+  // Input buffer: 1024 samples × 2 inputs × 32 b = 8 KiB, the table's 10 pJ / 64 b point.
+  EXPECT_NEAR(e.per_component.at("input_buffer"), 10 * 2 * 32 * (10e-12 / 64), 1e-18);
+  // Spike buffer of 1024 × (2·2 + 3) bits = 896 B, below 8 KiB: sqrt(896 / 8192) of the per-bit
+  // energy; 10 steps read 2·2 + 3 bits and write 2·2 + 3 bits.
+  const double k = std::sqrt(896.0 / 8192.0);
+  EXPECT_NEAR(e.per_component.at("spike_buffer"), 70 * k * (10e-12 / 64) + 70 * k * (12e-12 / 64), 1e-18);
+  // Biases: 32 bits per neuron update from a per-core bias memory of 2 neurons × 4 B.
+  EXPECT_NEAR(e.per_component.at("bias_sram"), 70 * 32 * std::sqrt(8.0 / 8192.0) * (10e-12 / 64), 1e-18);
+}
+
+TEST(EnergyArch, IsoAreaPairs) {
+  const arch::EnergyTable t45 = arch::load_energy_named("45nm"), t22 = arch::load_energy_named("22nm");
+  for (const auto& [snn, ann, t] : {std::tuple{"default", "ann_default", &t45}, std::tuple{"large", "ann_large", &t22}}) {
+    const double s = snn_arch_area(arch::load_arch_named(snn), *t).total_mm2;
+    const double n = ann_arch_area(arch::load_arch_named(ann), *t).total_mm2;
+    EXPECT_LT(std::abs(s - n) / s, 0.02) << snn << " " << s << " mm² vs " << ann << " " << n << " mm²";
+  }
 }
 
 TEST(EnergyArch, AnnHandNumbers) {
@@ -73,8 +114,13 @@ TEST(EnergyArch, AnnHandNumbers) {
   EXPECT_NEAR(e.per_component.at("weight_sram"), 2 * 18 * 16 * 0.3125e-12 * std::pow(5.0, 0.4), 1e-18);
   // ReLUs: 32 samples × 3 IF neurons, one 16b compare each: 0.03 + 0.07 · (16 − 8) / (32 − 8) pJ.
   EXPECT_NEAR(e.per_component.at("activation"), 96 * (0.03e-12 + 0.07e-12 / 3), 1e-18);
-  // Cycles: per layer ceil(32/16) · ceil(n_out/16) · fan_in = 2·1·2 + 2·1·3.
-  EXPECT_EQ(ann_arch_cycles(p, {32}, a), 10u);
+  // Cycles: per layer ceil(32/16) · ceil(n_out/16) · fan_in + one fill/drain of 16 + 16 − 2:
+  // (2·1·2 + 30) + (2·1·3 + 30).
+  EXPECT_EQ(ann_arch_cycles(p, {32}, a), 70u);
+  // Per MAC two 16-bit operand registers (2-byte files: sqrt(2/64) of 0.15 pJ per 32 b, half
+  // the bits) and the 4-byte accumulator read and written.
+  EXPECT_NEAR(e.per_component.at("registers"),
+              576 * (2 * 0.075e-12 * std::sqrt(2.0 / 64) + 0.12e-12 * 0.25 + 0.15e-12 * 0.25), 1e-18);
   EXPECT_GT(e.total_j, e.per_component.at("mac_array"));
 }
 
@@ -102,4 +148,22 @@ TEST(EnergyArch, ReportHasEveryKey) {
   EXPECT_TRUE(j["energy_j"]["snn_arch"].contains("per_layer"));
   EXPECT_GT(j["energy_j"]["ann_arch"]["total"].get<double>(), 0.0);
   EXPECT_GT(j["area_mm2"]["snn"]["total"].get<double>(), 0.0);
+}
+
+// The tiled model counts the real utilisation: edge tiles of the real layer shapes.
+TEST(AnnTiled, EdgeTiles) {
+  const arch::ArchSpec a = arch::load_arch_named("ann_default");  // 16 × 28
+  isa::Program p = two_layer();
+  p.nets[0].layers[0].n_out = 30;  // two column tiles, the second 2 of 28 wide
+  p.nets[0].layers[1].src = {{isa::SrcKind::LAYER, 0, 0, 30, 0}};
+  const AnnTiled x = ann_tiled(p, {17}, a);  // two sample batches, the second 1 of 16
+  ASSERT_EQ(x.layers.size(), 2u);
+  EXPECT_EQ(x.layers[0].batches, 2u);
+  EXPECT_EQ(x.layers[0].tiles, 2u);
+  EXPECT_EQ(x.layers[0].cycles, 2u * 2 * 2 + 42);
+  EXPECT_EQ(x.layers[0].macs, 17u * 2 * 30);
+  EXPECT_NEAR(x.layers[0].utilization, 1020.0 / (50.0 * 448), 1e-12);
+  // Weights once per batch, activations once per column tile.
+  EXPECT_EQ(x.weight_rd, 16.0 * (2 * 2 * 30 + 2 * 30 * 4));
+  EXPECT_EQ(x.act_rd, 16.0 * (17 * 2 * 2 + 17 * 30 * 1));
 }
