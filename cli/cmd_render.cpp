@@ -30,6 +30,7 @@
 #endif
 #if __has_include("sim/common/energy_arch.hpp") && __has_include("arch/src/spec.hpp")
 #include "arch/src/spec.hpp"
+#include "sim/common/dataflow_model.hpp"
 #include "sim/common/energy_arch.hpp"
 #define SPIKENERF_HAVE_ENERGY_ARCH 1
 #endif
@@ -60,6 +61,7 @@ struct Flags {
   bool compare_golden = false, exr = false, quiet = false, no_images = false;
   std::string occupancy = "auto", early_stop = "off";
   double tau = 9.210340371976184;
+  std::vector<uint32_t> df_windows, df_batches;  // dataflow model grid (golden)
 };
 
 bool on_off(const std::string& v, const char* flag, bool auto_value) {
@@ -218,6 +220,11 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
   sub.add_flag("--exr", f->exr, "also write EXR renders and depth");
   sub.add_flag("--no-images", f->no_images, "write only the report");
   sub.add_flag("--quiet", f->quiet, "no progress bar");
+  sub.add_option("--dataflow-windows", f->df_windows,
+                 "golden with --arch: time windows W of the time_batched dataflow model (report key dataflow_model)")
+      ->delimiter(',')->check(CLI::Range(1, 8192));
+  sub.add_option("--dataflow-batches", f->df_batches, "golden with --arch: sample batches B of the dataflow model")
+      ->delimiter(',')->check(CLI::Range(1, 65536));
   return [f]() -> int {
     const auto t_start = std::chrono::steady_clock::now();
     const Flags& F = *f;
@@ -286,6 +293,14 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
     }
 
     // Backends.
+    std::optional<sim::DataflowTally> tally;
+    if (!F.df_windows.empty() || !F.df_batches.empty()) {
+      if (be != "golden" || F.arch.empty()) fail("--dataflow-windows/--dataflow-batches need --backend golden and --arch");
+      sim::DataflowGrid g;
+      if (!F.df_windows.empty()) g.windows = F.df_windows;
+      if (!F.df_batches.empty()) g.batches = F.df_batches;
+      tally.emplace(*prog, g);
+    }
     const bool single = be == "systemc" || be == "rtl";
     const int nt = single ? 1 : F.threads;
     BackendSet bs;
@@ -306,7 +321,11 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
       si.ets = ro.ets == sim::EtsForm::TAU ? "tau" : "epsilon";
       bs.owned.push_back(std::move(rb));  // run() is const inside: one serves every thread
     } else if (be == "golden") {
-      for (int t = 0; t < nt; ++t) bs.owned.push_back(std::make_unique<sim::GoldenBackend>(*prog));
+      for (int t = 0; t < nt; ++t) {
+        auto gb = std::make_unique<sim::GoldenBackend>(*prog);
+        if (tally) gb->set_dataflow_tally(&*tally);
+        bs.owned.push_back(std::move(gb));
+      }
     } else if (be == "systemc") {
 #ifdef SPIKENERF_HAVE_SYSTEMC
       bs.owned.push_back(std::make_unique<sim::SystemcBackend>(*prog, arch::load_arch_named(F.arch)));
@@ -438,6 +457,12 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
       const arch::ArchSpec snn_spec = arch::load_arch_named(F.arch);
       const json a = sim::arch_report(c, *prog, snn_spec,
                                       arch::load_arch_named(F.ann_arch == "iso" ? arch::iso_area_ann(snn_spec) : F.ann_arch), shape);
+      if (tally) {
+        const arch::ArchSpec ann_spec = arch::load_arch_named(F.ann_arch == "iso" ? arch::iso_area_ann(snn_spec) : F.ann_arch);
+        j["dataflow_model"] = sim::dataflow_report(*tally, c, *prog, snn_spec, arch::load_energy_named(snn_spec.tech_node),
+                                                   ann_spec, arch::load_energy_named(ann_spec.tech_node),
+                                                   shape.samples_per_net);
+      }
       for (const auto& [k, v] : a.items()) {
         if (k == "energy_j") {
           for (const auto& [ek, ev] : v.items())

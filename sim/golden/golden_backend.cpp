@@ -105,13 +105,15 @@ void GoldenCore::encode(int p, uint32_t t, const FixedBatch& b, Counters& c) {
 
 // docs/isa.md, LAYER: psum is the exact sum of the spiking rows (event-driven, one vector add
 // per spike), then one saturation per neuron.
-void GoldenCore::layer_step(int p, uint32_t l, std::vector<int32_t>& psum_buf, Counters& c) {
+void GoldenCore::layer_step(int p, uint32_t l, uint32_t t, std::vector<int32_t>& psum_buf, Counters& c) {
   const isa::LayerDesc& d = net_.layers[l];
   const size_t n = d.n_out, ps = static_cast<size_t>(p);
   int32_t* __restrict psum = psum_buf.data();
   std::memset(psum, 0, n * sizeof(int32_t));
   uint64_t n_spk = 0;
   const int16_t* W = net_.weights.data() + d.w_off;
+  uint32_t trow = 0;  // the trace's row: source segments concatenated
+  if (trace_) trace_->ran(p, l, t);
   for (const auto& seg : d.src) {
     if (seg.kind == SrcKind::INPUT) {
       const int8_t* sp = st_.sin.data() + ps * n_in_ + seg.begin;
@@ -119,6 +121,7 @@ void GoldenCore::layer_step(int p, uint32_t l, std::vector<int32_t>& psum_buf, C
         if (sp[j] == 0) continue;
         const int16_t* __restrict row = W + (size_t{seg.row} + j) * n;
         ++n_spk;
+        if (trace_) trace_->spike(p, l, trow + j, t);
         if (sp[j] > 0)
           for (size_t o = 0; o < n; ++o) psum[o] += row[o];
         else
@@ -131,9 +134,11 @@ void GoldenCore::layer_step(int p, uint32_t l, std::vector<int32_t>& psum_buf, C
         if (!sp[j]) continue;
         const int16_t* __restrict row = W + (size_t{seg.row} + j) * n;
         ++n_spk;
+        if (trace_) trace_->spike(p, l, trow + j, t);
         for (size_t o = 0; o < n; ++o) psum[o] += row[o];
       }
     }
+    trow += seg.n;
   }
   c.ac += n_spk * n;
   c.ac_per_layer[l] += n_spk * n;
@@ -198,7 +203,7 @@ void GoldenCore::run_samples(const std::vector<TraceOp>& tr, const FixedBatch& b
           if (st_.active[static_cast<size_t>(p)]) encode(p, op.t, b, c);
           break;
         case Op::LAYER:
-          if (st_.active[static_cast<size_t>(p)]) layer_step(p, op.arg, psum, c);
+          if (st_.active[static_cast<size_t>(p)]) layer_step(p, op.arg, op.t, psum, c);
           break;
         default: break;
       }
@@ -259,6 +264,12 @@ void GoldenCore::run(const FixedBatch& b, Counters& c) {
 
   uint32_t pc = 0, t = 1, t_end = 0;
   std::vector<TraceOp> tr;
+  if (trace_) {
+    uint32_t t_max = 1;
+    for (const auto& in : net_.code)
+      if (in.op == Op::SETT) t_max = std::max({t_max, in.a, in.b});
+    trace_->reset(net_, P, t_max);
+  }
   const int nt = std::min(threads_, std::max(1, P / 16));
   while (true) {
     trace_region(pc, t, t_end, tr);
@@ -279,6 +290,11 @@ void GoldenCore::run(const FixedBatch& b, Counters& c) {
       for (const auto& x : tc) c.add(x);
     }
     if (pc >= net_.code.size() || net_.code[pc].op == Op::HALT) break;
+    if (trace_) {
+      uint32_t last = 0;
+      for (const auto& op : tr) last = std::max(last, op.t);
+      trace_->boundary(last);
+    }
     ets(net_.code[pc].a, net_.code[pc].b, b, c);  // trace_region stops only at ETS or HALT
     ++pc;
   }
@@ -296,7 +312,9 @@ BackendResult GoldenBackend::run_fixed(const FixedBatch& b, const GoldenCore** c
     fail("golden: batch net {} but the program has {} network(s)", b.net, cores_.size());
   GoldenCore& core = cores_[static_cast<size_t>(b.net)];
   BackendResult r;
+  core.set_trace(tally_ ? &trace_ : nullptr);
   core.run(b, r.counters);
+  if (tally_) tally_->add_packet(static_cast<size_t>(b.net), trace_);
   const isa::OutputRef o = isa::output_ref(prog_, static_cast<size_t>(b.net));
   const auto& st = core.state();
   const auto& layers = core.network().layers;

@@ -5,6 +5,7 @@
 // quantizes a float batch, runs the core and decodes the outputs (Eq. 14).
 #include "compiler/isa/program.hpp"
 #include "sim/backend.hpp"
+#include "sim/common/dataflow_model.hpp"
 #include "sim/common/quantize_inputs.hpp"
 
 #include <cstdint>
@@ -35,6 +36,9 @@ class GoldenCore {
   void run(const FixedBatch& b, Counters& c);
   const GoldenState& state() const { return st_; }
   const isa::Network& network() const { return net_; }
+  // Optional: record every non-zero source spike and layer step of the next runs into `tr`
+  // (the dataflow model's input; nullptr stops recording).
+  void set_trace(SpikeTrace* tr) { trace_ = tr; }
 
  private:
   struct TraceOp {
@@ -46,13 +50,14 @@ class GoldenCore {
   void run_samples(const std::vector<TraceOp>& tr, const FixedBatch& b, int begin, int end, Counters& c);
   void clear_sample(int p);
   void encode(int p, uint32_t t, const FixedBatch& b, Counters& c);
-  void layer_step(int p, uint32_t l, std::vector<int32_t>& psum, Counters& c);
+  void layer_step(int p, uint32_t l, uint32_t t, std::vector<int32_t>& psum, Counters& c);
   void ets(uint32_t l, uint32_t n, const FixedBatch& b, Counters& c);
 
   isa::Network net_;
   int threads_ = 1;
   size_t n_in_ = 0;
   GoldenState st_;
+  SpikeTrace* trace_ = nullptr;
 };
 
 class GoldenBackend : public Backend {
@@ -62,10 +67,14 @@ class GoldenBackend : public Backend {
   BackendResult run(const SampleBatch& batch) override;
   // Same on already-quantized inputs; `core_out` (optional) receives the core for raw state.
   BackendResult run_fixed(const FixedBatch& b, const GoldenCore** core_out = nullptr);
+  // Optional: every packet's spike trace goes into `t` (sim/common/dataflow_model).
+  void set_dataflow_tally(DataflowTally* t) { tally_ = t; }
 
  private:
   isa::Program prog_;
   std::vector<GoldenCore> cores_;
+  DataflowTally* tally_ = nullptr;
+  SpikeTrace trace_;
 };
 
 }  // namespace spikenerf::sim
