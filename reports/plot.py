@@ -296,6 +296,122 @@ def plot_snn_vs_ann(records, out, written):
     save(fig, out, "snn_vs_ann.png", written)
 
 
+def arch_records(records):
+    return [r for r in records if getn(r, "energy_j.snn_arch") and getn(r, "energy_j.ann_arch")][:8]
+
+
+def frame_scale(r):
+    rays = r.get("rays") or 0
+    return (r.get("width", 0) * r.get("height", 0)) / rays if rays else 0
+
+
+def short(r):
+    a = os.path.basename(str(r.get("arch") or "")).replace(".yaml", "")
+    return "%s T%s %s" % (a, r.get("T"), r.get("backend"))
+
+
+def plot_energy_breakdown(records, out, written):
+    """Stacked per-frame energy of the SNN (event; time_batched model) and the iso-area ANN."""
+    recs = arch_records(records)
+    if not recs:
+        return
+    bars = []
+    for r in recs:
+        k = frame_scale(r) * 1e3
+        ev = "dataflow_model.event.per_component" if not r.get("cycles") and get(r, "dataflow_model.event") else "energy_j.snn_arch.per_component"
+        for key, who in ((ev, "SNN event" + ("*" if ev.startswith("dataflow") else "")),
+                         ("dataflow_model.best.per_component", "SNN time_batched*"),
+                         ("energy_j.ann_arch.per_component", "ANN")):
+            pc = get(r, key)
+            if isinstance(pc, dict):
+                bars.append(("%s\n%s" % (short(r), who), {c: v * k for c, v in pc.items()}))
+    comps = sorted({c for _, pc in bars for c, v in pc.items() if v > 0})
+    fig, ax = plt.subplots(figsize=(max(6, 0.7 * len(bars) + 2), 5))
+    bottom = [0.0] * len(bars)
+    for i, c in enumerate(comps):
+        vals = [pc.get(c, 0) for _, pc in bars]
+        ax.bar(range(len(bars)), vals, bottom=bottom, label=c, color=plt.cm.tab20(i % 20))
+        bottom = [b + v for b, v in zip(bottom, vals)]
+    for i, b in enumerate(bottom):
+        ax.text(i, b, "%.3g" % b, ha="center", va="bottom", fontsize=6)
+    ax.set_xticks(range(len(bars)))
+    ax.set_xticklabels([n for n, _ in bars], rotation=60, fontsize=6, ha="right")
+    ax.set_ylabel("energy per frame [mJ]")
+    ax.set_yscale("log")
+    ax.set_ylim(bottom=max(1e-4, min(bottom) / 20))
+    ax.set_title("Energy per frame by component (arch model; *analytic dataflow model)")
+    ax.legend(fontsize=6, ncol=3)
+    save(fig, out, "energy_breakdown.png", written)
+
+
+def plot_break_even(records, out, written):
+    """Per layer: the spike rate x T where SNN = ANN energy, against T, with the measured layers."""
+    recs = [r for r in arch_records(records) if get(r, "energy_j.break_even")][:4]
+    if not recs:
+        return
+    fig, axes = plt.subplots(1, len(recs), figsize=(5 * len(recs), 4.2), squeeze=False)
+    for ax, r in zip(axes[0], recs):
+        layers = get(r, "energy_j.break_even")
+        tmax = max(2.0, max(l["T_eff_measured"] for l in layers) * 1.5)
+        ts = [1 + i * (tmax - 1) / 200 for i in range(201)]
+        for i, l in enumerate(layers):
+            ys = [max(0.0, (l["ann_j_per_sample"] - t * l["per_step_j"]) / l["per_source_spike_j"]) for t in ts]
+            c = "C%d" % (i % 10)
+            ax.plot(ts, ys, color=c, lw=1, label="L%d %d->%d break-even" % (l["layer"], l["fan_in"], l["n_out"]))
+            ax.plot([l["T_eff_measured"]], [l["rate_T_measured"]], "o", color=c, ms=5)
+        ax.set_yscale("symlog", linthresh=0.01)
+        ax.set_xlabel("T (mean steps per sample)")
+        ax.set_ylabel("spike rate x T (spikes per source neuron per sample)")
+        ax.set_title("%s: SNN cheaper below a line; dots measured" % short(r), fontsize=8)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=5)
+    save(fig, out, "break_even.png", written)
+
+
+def plot_dataflow_grid(records, out, written):
+    """ANN/SNN of the time_batched model over the window W and the sample batch B."""
+    recs = [r for r in records if get(r, "dataflow_model.time_batched")][:4]
+    if not recs:
+        return
+    fig, axes = plt.subplots(1, len(recs), figsize=(4.6 * len(recs), 4), squeeze=False)
+    for ax, r in zip(axes[0], recs):
+        g = get(r, "dataflow_model.grid")
+        W, B = g["windows"], g["batches"]
+        pts = get(r, "dataflow_model.time_batched")
+        z = [[pts[i * len(B) + j]["ratio_ann_over_snn"] for j in range(len(B))] for i in range(len(W))]
+        im = ax.imshow(z, origin="lower", cmap="viridis", aspect="auto")
+        for i in range(len(W)):
+            for j in range(len(B)):
+                ax.text(j, i, "%.3f" % z[i][j], ha="center", va="center", fontsize=5, color="w")
+        ax.set_xticks(range(len(B)))
+        ax.set_xticklabels(B)
+        ax.set_yticks(range(len(W)))
+        ax.set_yticklabels(W)
+        ax.set_xlabel("sample batch B")
+        ax.set_ylabel("time window W")
+        ax.set_title("%s: ANN/SNN, time_batched (model)" % short(r), fontsize=8)
+        fig.colorbar(im, ax=ax)
+    save(fig, out, "dataflow_grid.png", written)
+
+
+def plot_sensitivity(records, out, written):
+    recs = [r for r in arch_records(records) if get(r, "energy_j.sensitivity") and r.get("cycles")]
+    if not recs:
+        return
+    fig, ax = plt.subplots(figsize=(max(5, 1.2 * len(recs) + 2), 4))
+    w = 0.25
+    for i, (k, l) in enumerate((("energy_j.sensitivity.sram_half.ratio_ann_over_snn", "SRAM x0.5"),
+                                ("energy_ratio_arch", "SRAM x1"),
+                                ("energy_j.sensitivity.sram_double.ratio_ann_over_snn", "SRAM x2"))):
+        ax.bar([x + (i - 1) * w for x in range(len(recs))], [getn(r, k) or 0 for r in recs], width=w, label=l)
+    ax.set_xticks(range(len(recs)))
+    ax.set_xticklabels([short(r) for r in recs], rotation=30, fontsize=7, ha="right")
+    ax.set_ylabel("ANN / SNN energy (arch model)")
+    ax.set_title("Sensitivity to the SRAM energy per bit")
+    ax.legend(fontsize=7)
+    save(fig, out, "sensitivity_sram.png", written)
+
+
 def plot_fidelity(ladder, out, written):
     if not ladder:
         return
@@ -384,6 +500,10 @@ def main():
     stacked(records, a.out, written, "energy_j.snn_arch.per_component", "energy_per_component.png", "SNN energy per component (arch model)")
     stacked(records, a.out, written, "energy_j.snn_arch.per_layer", "energy_per_layer.png", "SNN energy per layer (arch model)")
     plot_snn_vs_ann(records, a.out, written)
+    plot_energy_breakdown(records, a.out, written)
+    plot_break_even(records, a.out, written)
+    plot_dataflow_grid(records, a.out, written)
+    plot_sensitivity(records, a.out, written)
     plot_fidelity(ladder, a.out, written)
     plot_ladder_rungs(ladder, a.out, written)
     for w in written:

@@ -24,6 +24,7 @@ namespace {
 
 constexpr double kPaperBestRatio = 2.27;  // the paper's best energy ratio (abstract, Table 3)
 constexpr double kLossBudgetDb = 0.3;
+constexpr double kIcarusNjPerSample = 105;  // ICARUS (Rao et al., ACM TOG 2022), 40 nm: energy per sample
 const std::set<std::string> kSnn = {"reference", "golden", "systemc", "rtl"};
 
 const json* at_path(const json& j, const std::string& path) {
@@ -360,6 +361,118 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
                     fmt_num(num(r, key == "energy_j.snn_paper" ? "energy_ratio_paper" : "energy_ratio_arch"))});
     }
     d.table({"point", "energy J", "PSNR dB", "loss vs ANN dB", "energy ratio"}, fr);
+  }
+
+  // The arch model per frame (issue 14): energy, nJ/sample beside ICARUS, EDP, fps, area; the
+  // breakdown, the SRAM sensitivity, the per-layer break-even and the dataflow model.
+  {
+    std::vector<const json*> ar;
+    for (const auto& r : recs)
+      if (num(r, "energy_j.snn_arch") && num(r, "energy_j.ann_arch")) ar.push_back(&r);
+    if (!ar.empty()) {
+      d.heading(2, "Arch model per frame (SNN against the iso-area ANN)");
+      d.para(fmt::format(
+          "Energies of the rendered samples scaled to one full frame (× frame pixels / rendered rays); nJ per "
+          "evaluated sample beside ICARUS's {} nJ/sample (40 nm, TOG 2022). Time: the measured cycles (systemc, rtl), "
+          "else the dataflow model's event estimate (golden). EDP = energy × latency per frame. `time_batched` columns "
+          "are the dataflow model's best (W, B): an analytic estimate pending the SystemC/RTL implementation.",
+          kIcarusNjPerSample));
+      std::vector<std::vector<std::string>> rows, brk, sens, tb, be;
+      for (const json* rp : ar) {
+        const json& r = *rp;
+        const double rays = num(r, "rays").value_or(0), frame = num(r, "width").value_or(0) * num(r, "height").value_or(0);
+        const double scale = rays > 0 ? frame / rays : 0, samples = num(r, "samples.evaluated").value_or(0);
+        // Golden has no cycles (no leakage in energy_j.snn_arch): its event energy is the
+        // dataflow model's, which the check ties to the counters.
+        const bool ev_model = num(r, "cycles").value_or(0) == 0 && num(r, "dataflow_model.event.total").has_value();
+        const double es = ev_model ? *num(r, "dataflow_model.event.total") : *num(r, "energy_j.snn_arch");
+        const double ea = *num(r, "energy_j.ann_arch");
+        std::optional<double> clk = num(r, "dataflow_model.clock_hz");
+        if (!clk && num(r, "energy_j.ann_arch.latency_s").value_or(0) > 0)  // the iso-area pairs share one clock
+          clk = num(r, "energy_j.ann_arch.cycles").value_or(0) / *num(r, "energy_j.ann_arch.latency_s");
+        double t_snn = num(r, "latency_s.total").value_or(0);
+        if (t_snn <= 0 && clk && num(r, "dataflow_model.event.cycles")) t_snn = *num(r, "dataflow_model.event.cycles") / *clk;
+        const double t_ann = num(r, "energy_j.ann_arch.latency_s").value_or(0);
+        const auto tbe = num(r, "dataflow_model.best.total");
+        const auto tbc = num(r, "dataflow_model.best.cycles");
+        const double t_tb = tbc && clk ? *tbc / *clk : 0;
+        auto mj = [&](double j) { return fmt::format("{:.3f}", j * scale * 1e3); };
+        auto nj = [&](double j) { return samples > 0 ? fmt::format("{:.1f}", j / samples * 1e9) : std::string("–"); };
+        auto fps = [&](double t) { return t > 0 && scale > 0 ? fmt::format("{:.3g}", 1.0 / (t * scale)) : std::string("–"); };
+        auto edp = [&](double j, double t) { return t > 0 ? fmt::format("{:.3g}", j * scale * t * scale) : std::string("–"); };
+        const std::string res = fmt::format("{}×{}", str(r, "width"), str(r, "height"));
+        const std::string pt = point_label(r) + (str(r, "crop").empty() || str(r, "crop") == "null" ? "" : " crop " + str(r, "crop")) +
+                               (ev_model ? " (event: model)" : "");
+        rows.push_back({pt, res, fmt_num(num(r, "psnr_db")), fmt_num(num(r, "ann.psnr_db")), mj(es), mj(ea),
+                        fmt::format("{:.4f}", es > 0 ? ea / es : 0.0), nj(es), nj(ea),
+                        tbe ? mj(*tbe) : "–", tbe ? nj(*tbe) : "–", fmt_num(num(r, "dataflow_model.best.ratio_ann_over_snn"), "{:.4f}"),
+                        fps(t_snn), fps(t_ann), tbe ? fps(t_tb) : "–", edp(es, t_snn), edp(ea, t_ann),
+                        fmt_num(num(r, "area_mm2.snn"), "{:.3f}"), fmt_num(num(r, "area_mm2.ann"), "{:.3f}")});
+        // Breakdown (fractions of each machine's total).
+        for (const auto& [key, who] : std::vector<std::pair<std::string, std::string>>{
+                 {ev_model ? "dataflow_model.event.per_component" : "energy_j.snn_arch.per_component",
+                  ev_model ? "SNN event (model)" : "SNN event"},
+                 {"dataflow_model.best.per_component", "SNN time_batched (model)"},
+                 {"energy_j.ann_arch.per_component", "ANN"}}) {
+          const json* pc = at_path(r, key);
+          if (!pc || !pc->is_object()) continue;
+          double tot = 0;
+          for (const auto& [k, v] : pc->items()) tot += v.get<double>();
+          std::vector<std::pair<double, std::string>> parts;
+          for (const auto& [k, v] : pc->items())
+            if (v.get<double>() > 0.005 * tot) parts.push_back({v.get<double>(), k});
+          std::sort(parts.rbegin(), parts.rend());
+          std::string cell;
+          for (const auto& [v, k] : parts) cell += fmt::format("{}{} {:.3f} ({:.0f}%)", cell.empty() ? "" : ", ", k, v * scale * 1e3, 100 * v / tot);
+          brk.push_back({pt, who, fmt::format("{:.3f}", tot * scale * 1e3), cell});
+        }
+        if (!ev_model) {  // golden's sensitivity has no leakage: left out
+          sens.push_back({pt, fmt_num(num(r, "energy_j.sensitivity.sram_half.ratio_ann_over_snn"), "{:.4f}"),
+                          fmt_num(num(r, "energy_ratio_arch"), "{:.4f}"),
+                          fmt_num(num(r, "energy_j.sensitivity.sram_double.ratio_ann_over_snn"), "{:.4f}")});
+        }
+        if (tbe) {
+          tb.push_back({pt, str(r, "dataflow_model.best.window"), str(r, "dataflow_model.best.batch"), mj(*tbe),
+                        fmt_num(num(r, "dataflow_model.best.ratio_ann_over_snn"), "{:.4f}"),
+                        str(r, "dataflow_model.best.largest_term"),
+                        fmt_num(num(r, "dataflow_model.best.largest_term_fraction").has_value()
+                                    ? std::optional<double>(100 * *num(r, "dataflow_model.best.largest_term_fraction"))
+                                    : std::nullopt, "{:.0f}%"),
+                        mj(num(r, "dataflow_model.best.leakage").value_or(0)), mj(num(r, "dataflow_model.ann_j").value_or(0)),
+                        mj(num(r, "dataflow_model.event.total").value_or(0)),
+                        str(r, "dataflow_model.check.equal")});
+        }
+        if (const json* b = at_path(r, "energy_j.break_even"); b && b->is_array())
+          for (const auto& l : *b)
+            be.push_back({pt, l["layer"].dump(), fmt::format("{}→{}", l["fan_in"].dump(), l["n_out"].dump()),
+                          fmt::format("{:.2f}", l["rate_T_measured"].get<double>()),
+                          fmt::format("{:.1f}", l["T_eff_measured"].get<double>()),
+                          fmt::format("{:.2f}", l["rate_T_break_even"].get<double>()),
+                          fmt::format("{:.1f}", l["T_break_even_at_zero_spikes"].get<double>()),
+                          fmt::format("{:.3g}", l["snn_j_per_sample"].get<double>()),
+                          fmt::format("{:.3g}", l["ann_j_per_sample"].get<double>())});
+      }
+      d.table({"point", "frame", "PSNR dB", "ANN PSNR dB", "SNN mJ/frame", "ANN mJ/frame", "ANN/SNN", "SNN nJ/sample",
+               "ANN nJ/sample", "time_batched mJ/frame", "time_batched nJ/sample", "time_batched ANN/SNN", "SNN fps",
+               "ANN fps", "time_batched fps", "SNN EDP J·s", "ANN EDP J·s", "SNN mm²", "ANN mm²"},
+              rows);
+      d.heading(3, "Breakdown per frame (mJ, share of the machine's total)");
+      d.table({"point", "machine", "total mJ/frame", "components"}, brk);
+      d.heading(3, "Sensitivity of ANN/SNN to the SRAM energy per bit (every SRAM of both machines scaled)");
+      d.table({"point", "SRAM ×0.5", "SRAM ×1", "SRAM ×2"}, sens);
+      if (!tb.empty()) {
+        d.heading(3, "time_batched dataflow (model): best (W, B) and the term that limits it");
+        d.table({"point", "W", "B", "mJ/frame", "ANN/SNN", "largest term", "share", "its leakage mJ/frame",
+                 "ANN mJ/frame", "event model mJ/frame", "event model = counters"},
+                tb);
+      }
+      d.heading(3, "Break-even per layer: spikes per source neuron per sample (rate × T) where SNN = ANN");
+      d.para("rate × T at the measured T_eff (0: the per-step costs alone exceed the ANN's); the T below which a "
+             "layer without spikes is cheaper than on the ANN; both from energy_j.break_even (event dataflow).");
+      d.table({"point", "layer", "fan_in→n_out", "measured rate×T", "T_eff", "break-even rate×T", "T at zero spikes",
+               "SNN J/sample", "ANN J/sample"},
+              be);
+    }
   }
 
   // Against the paper's best ratio.

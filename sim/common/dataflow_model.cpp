@@ -83,30 +83,29 @@ void DataflowTally::add_packet(size_t net, const SpikeTrace& tr) {
       a.layer_steps += popcount(tr.ran_bits(static_cast<uint32_t>(l), p), words);
       for (uint32_t r = 0; r < rows; ++r) a.spike_events += popcount(tr.row_bits(static_cast<uint32_t>(l), p, r), words);
     }
-    for (size_t wi = 0; wi < grid_.windows.size(); ++wi) {
-      const auto id = window_ids(tr, grid_.windows[wi]);
+    // The OR over a batch is shared by every window length.
+    std::vector<std::vector<uint32_t>> ids;
+    for (uint32_t W : grid_.windows) ids.push_back(window_ids(tr, W));
+    const size_t nb = grid_.batches.size();
+    for (size_t wi = 0; wi < ids.size(); ++wi) {
       uint64_t sw = 0;
-      for (int p = 0; p < P; ++p) sw += windows_hit(tr.ran_bits(static_cast<uint32_t>(l), p), words, id);
-      for (size_t bi = 0; bi < grid_.batches.size(); ++bi) {
-        const size_t g = wi * grid_.batches.size() + bi;
-        const int B = static_cast<int>(grid_.batches[bi]);
-        a.sample_windows[g] = sw;
-        for (int b0 = 0; b0 < P; b0 += B) {
-          const int b1 = std::min(P, b0 + B);
-          for (uint32_t r = 0; r < rows; ++r) {
-            std::fill(acc.begin(), acc.end(), 0);
-            for (int p = b0; p < b1; ++p) {
-              const uint64_t* x = tr.row_bits(static_cast<uint32_t>(l), p, r);
-              for (uint32_t w = 0; w < words; ++w) acc[w] |= x[w];
-            }
-            a.unique_rows[g] += windows_hit(acc.data(), words, id);
-          }
+      for (int p = 0; p < P; ++p) sw += windows_hit(tr.ran_bits(static_cast<uint32_t>(l), p), words, ids[wi]);
+      for (size_t bi = 0; bi < nb; ++bi) a.sample_windows[wi * nb + bi] = sw;
+    }
+    for (size_t bi = 0; bi < nb; ++bi) {
+      const int B = static_cast<int>(grid_.batches[bi]);
+      for (int b0 = 0; b0 < P; b0 += B) {
+        const int b1 = std::min(P, b0 + B);
+        for (uint32_t r = 0; r <= rows; ++r) {  // r == rows: the layer's run steps
           std::fill(acc.begin(), acc.end(), 0);
           for (int p = b0; p < b1; ++p) {
-            const uint64_t* x = tr.ran_bits(static_cast<uint32_t>(l), p);
+            const uint64_t* x = r < rows ? tr.row_bits(static_cast<uint32_t>(l), p, r) : tr.ran_bits(static_cast<uint32_t>(l), p);
             for (uint32_t w = 0; w < words; ++w) acc[w] |= x[w];
           }
-          a.batch_windows[g] += windows_hit(acc.data(), words, id);
+          for (size_t wi = 0; wi < ids.size(); ++wi) {
+            const uint64_t n = windows_hit(acc.data(), words, ids[wi]);
+            (r < rows ? a.unique_rows : a.batch_windows)[wi * nb + bi] += n;
+          }
         }
       }
     }
@@ -253,6 +252,8 @@ json dataflow_report(const DataflowTally& t, const Counters& c, const isa::Progr
   j["ann_arch"] = ann.name;
   j["ann_j"] = ae.total_j;
   j["ann_cycles"] = ae.cycles;
+  j["clock_hz"] = snn.clock_hz;
+  j["ann_clock_hz"] = ann.clock_hz;
   j["grid"] = {{"windows", t.grid().windows}, {"batches", t.grid().batches}};
   j["packets"] = t.packets();
   const double samples = static_cast<double>(c.samples);

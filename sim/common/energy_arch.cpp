@@ -295,6 +295,63 @@ ArchArea ann_arch_area(const arch::ArchSpec& a, const arch::EnergyTable& t) {
   return r;
 }
 
+// Per layer of network 0, the break-even spike count: a layer's energy per sample on the SNPU
+// (event dataflow) is rT · fan_in · A + T · Bt, with rT the spikes per source neuron per sample
+// (spike rate × T), A per source spike (n_out weight words read, added into psum registers, and
+// the leakage of the chunk cycles it takes) and Bt per step (n_out bias reads, vmem read-modify-
+// writes, adds and compares, the source and output spike vectors, and the leakage of the
+// chunk's 1 + vm cycles); on the ANN array it is E_ann (its MACs, registers, SRAM traffic of the
+// tiling and the leakage of its cycles, per sample). SNN = ANN at rT* = (E_ann − T·Bt) /
+// (fan_in · A); the measured point is (T_eff, rT) of the run. Leakage here is ungated.
+json break_even_json(const Counters& c, const isa::Program& p, const arch::ArchSpec& a, const arch::EnergyTable& st,
+                     const arch::ArchSpec& ann, const arch::EnergyTable& at, const std::vector<uint64_t>& spn) {
+  json out = json::array();
+  if (p.nets.empty() || c.samples == 0 || spn.empty() || spn[0] == 0) return out;
+  const auto& net = p.nets[0];
+  const SnnBuffers b = snn_buffers(p, a);
+  const double samples = static_cast<double>(c.samples);
+  const double T_eff = static_cast<double>(c.sample_steps) / samples;
+  const uint64_t wf = std::max<uint64_t>(1, (uint64_t{a.lanes_per_core} * a.weight_bits + a.weight_sram.row_bits() - 1) /
+                                                a.weight_sram.row_bits());
+  const uint64_t vm = a.vmem_sram.ports >= 2 ? 1 : 2;
+  const double p_snn = snn_arch_area(a, st).total_mm2 * 1e-6 * st.leakage_w_per_m2 / static_cast<double>(a.clock_hz);
+  const double p_ann = ann_arch_area(ann, at).total_mm2 * 1e-6 * at.leakage_w_per_m2 / static_cast<double>(ann.clock_hz);
+  const double e_ac = a.weight_bits * bits_read(st, a.weight_sram) + st.add_j(kPsumBits) + st.rf_read_j(kPsumBits, 4) +
+                      st.rf_write_j(kPsumBits, 4);
+  const double e_upd = 32 * per_bit_rd(st, b.bias_bytes) +
+                       a.vmem_bits * (bits_read(st, a.vmem_sram) + bits_write(st, a.vmem_sram)) + st.add_j(a.vmem_bits) +
+                       st.cmp_j(a.vmem_bits);
+  const AnnTiled tiles = ann_tiled(p, {spn[0]}, ann);
+  const uint32_t awb = ann.weight_bits;
+  const double e_mac = at.mult_j(awb) + at.add_j(kPsumBits) + 2 * at.rf_write_j(awb, awb / 8) +
+                       at.rf_read_j(kPsumBits, 4) + at.rf_write_j(kPsumBits, 4);
+  for (size_t l = 0; l < net.layers.size() && l < tiles.layers.size(); ++l) {
+    const auto& d = net.layers[l];
+    const auto& tl = tiles.layers[l];
+    const double fi = d.fan_in(), no = d.n_out, S = static_cast<double>(tl.samples);
+    const double n_c = static_cast<double>((d.n_out + a.cores - 1) / a.cores);
+    const double ch = std::ceil(n_c / a.lanes_per_core);
+    const double A = no * e_ac + p_snn * ch * static_cast<double>(wf);
+    double Bt = no * e_upd + static_cast<double>(src_bits(d)) * per_bit_rd(st, b.spike_bytes) + p_snn * ch * (1.0 + vm);
+    if (d.kind == isa::LayerKind::IF) Bt += no * per_bit_wr(st, b.spike_bytes);
+    const double e_ann = (static_cast<double>(tl.macs) * e_mac +
+                          static_cast<double>(tl.batches * tl.fan_in * d.n_out) * awb * bits_read(at, ann.weight_sram) +
+                          static_cast<double>(tl.samples * tl.fan_in * tl.tiles) * awb * bits_read(at, ann.vmem_sram) +
+                          static_cast<double>(tl.samples * d.n_out) * awb * bits_write(at, ann.vmem_sram) +
+                          p_ann * static_cast<double>(tl.cycles)) /
+                         S;
+    const double events = l < c.ac_per_layer.size() && no > 0 ? static_cast<double>(c.ac_per_layer[l]) / no : 0.0;
+    const double rT = events / (fi * samples);
+    out.push_back({{"layer", l}, {"kind", d.kind == isa::LayerKind::IF ? "if" : "out"}, {"fan_in", d.fan_in()},
+                   {"n_out", d.n_out}, {"rate_T_measured", rT}, {"T_eff_measured", T_eff},
+                   {"per_source_spike_j", fi * A}, {"per_step_j", Bt}, {"ann_j_per_sample", e_ann},
+                   {"snn_j_per_sample", rT * fi * A + T_eff * Bt},
+                   {"rate_T_break_even", std::max(0.0, (e_ann - T_eff * Bt) / (fi * A))},
+                   {"T_break_even_at_zero_spikes", Bt > 0 ? e_ann / Bt : 0.0}});
+  }
+  return out;
+}
+
 json arch_report(const Counters& c, const isa::Program& p, const arch::ArchSpec& snn, const arch::ArchSpec& ann,
                  const ArchRunShape& shape) {
   return arch_report(c, p, snn, arch::load_energy_named(snn.tech_node), ann, arch::load_energy_named(ann.tech_node),
@@ -344,12 +401,13 @@ json arch_report(const Counters& c, const isa::Program& p, const arch::ArchSpec&
   // Sensitivity of ANN/SNN to the SRAM energy per bit (every SRAM of both machines scaled).
   json sens = json::object();
   const SnnAccesses sx = snn_event_accesses(c, p, snn);
-  for (const double k : {0.5, 2.0}) {
+  for (const auto& [k, name] : {std::pair{0.5, "sram_half"}, std::pair{2.0, "sram_double"}}) {
     const double s_j = snn_price(sx, p, snn, st, k).total_j, a_j = ann_arch_energy(p, spn, ann, at, k).total_j;
-    sens[fmt::format("sram_x{}", k)] = {{"snn", s_j}, {"ann", a_j}, {"ratio_ann_over_snn", s_j > 0 ? a_j / s_j : 0.0}};
+    sens[name] = {{"snn", s_j}, {"ann", a_j}, {"ratio_ann_over_snn", s_j > 0 ? a_j / s_j : 0.0}};
   }
   j["energy_j"] = {{"snn_arch", sj}, {"ann_arch", aj},
-                   {"ratio_ann_over_snn", se.total_j > 0 ? ae.total_j / se.total_j : 0.0}, {"sensitivity", sens}};
+                   {"ratio_ann_over_snn", se.total_j > 0 ? ae.total_j / se.total_j : 0.0}, {"sensitivity", sens},
+                   {"break_even", break_even_json(c, p, snn, st, ann, at, spn)}};
   j["area_mm2"] = {{"snn", snn_arch_area(snn, st).to_json()}, {"ann", ann_arch_area(ann, at).to_json()}};
   return j;
 }

@@ -99,6 +99,12 @@ struct ArchRunShape {
   std::vector<uint64_t> samples_per_net;  // samples each network evaluated (coarse, fine)
 };
 
+// Per layer of network 0: the spike rate × T at which the layer's SNPU energy per sample equals
+// the ANN array's, and the measured point (docs/reports.md, `energy_j.break_even`).
+nlohmann::json break_even_json(const Counters& c, const isa::Program& p, const arch::ArchSpec& snn,
+                               const arch::EnergyTable& st, const arch::ArchSpec& ann, const arch::EnergyTable& at,
+                               const std::vector<uint64_t>& samples_per_net);
+
 // The render report's arch fragment (docs/reports.md): `cycles`, `latency_s` {per_sample,
 // per_ray, per_frame}, `fps`, `utilization` {unit: busy/cycles, cores_mean}, `stalls`,
 // `energy_j` {snn_arch, ann_arch, ratio_ann_over_snn}, `area_mm2` {snn, ann}. Energy tables are
