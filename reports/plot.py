@@ -326,21 +326,24 @@ def plot_energy_breakdown(records, out, written):
             if isinstance(pc, dict):
                 bars.append(("%s\n%s" % (short(r), who), {c: v * k for c, v in pc.items()}))
     comps = sorted({c for _, pc in bars for c, v in pc.items() if v > 0})
-    fig, ax = plt.subplots(figsize=(max(6, 0.7 * len(bars) + 2), 5))
+    totals = [sum(pc.values()) for _, pc in bars]
+    fig, (ax0, ax) = plt.subplots(2, 1, figsize=(max(6, 0.7 * len(bars) + 2), 8), sharex=True,
+                                  gridspec_kw={"height_ratios": [1, 2]})
+    ax0.bar(range(len(bars)), totals, color="0.4")
+    for i, b in enumerate(totals):
+        ax0.text(i, b, "%.3g" % b, ha="center", va="bottom", fontsize=6)
+    ax0.set_yscale("log")
+    ax0.set_ylabel("energy per frame [mJ]")
+    ax0.set_title("Energy per frame (arch model; *analytic dataflow model) and its breakdown")
     bottom = [0.0] * len(bars)
     for i, c in enumerate(comps):
-        vals = [pc.get(c, 0) for _, pc in bars]
+        vals = [pc.get(c, 0) / t if t else 0 for (_, pc), t in zip(bars, totals)]
         ax.bar(range(len(bars)), vals, bottom=bottom, label=c, color=plt.cm.tab20(i % 20))
         bottom = [b + v for b, v in zip(bottom, vals)]
-    for i, b in enumerate(bottom):
-        ax.text(i, b, "%.3g" % b, ha="center", va="bottom", fontsize=6)
     ax.set_xticks(range(len(bars)))
     ax.set_xticklabels([n for n, _ in bars], rotation=60, fontsize=6, ha="right")
-    ax.set_ylabel("energy per frame [mJ]")
-    ax.set_yscale("log")
-    ax.set_ylim(bottom=max(1e-4, min(bottom) / 20))
-    ax.set_title("Energy per frame by component (arch model; *analytic dataflow model)")
-    ax.legend(fontsize=6, ncol=3)
+    ax.set_ylabel("share of the machine's energy")
+    ax.legend(fontsize=6, ncol=4, loc="upper center", bbox_to_anchor=(0.5, -0.35))
     save(fig, out, "energy_breakdown.png", written)
 
 
