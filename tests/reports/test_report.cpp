@@ -3,9 +3,13 @@
 // only points no other point beats on both PSNR and energy.
 #include "reports/src/report.hpp"
 #include "reports/src/sweep.hpp"
+#include "workloads/io/atomic_file.hpp"
 #include "workloads/io/error.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 using namespace spikenerf;
 using namespace spikenerf::reports;
@@ -86,4 +90,39 @@ TEST(SweepSpec, EtsAndPacketRays) {
   EXPECT_EQ(s.packet_rays, 8);
   EXPECT_EQ(parse_sweep_spec("scenes: [{name: a, data: d, ann: m}]\n", "x.yaml", "").ets, "epsilon");
   EXPECT_THROW(parse_sweep_spec("scenes: [{name: a, data: d, ann: m}]\nets: always\n", "x.yaml", ""), Error);
+}
+
+// The per-frame energy table (issue 14): energies of the rendered rays scaled to the frame,
+// nJ per evaluated sample, fps from the measured cycles; golden takes the dataflow model's
+// event energy (its counters have no cycles, so no leakage).
+TEST(Report, ArchPerFrameTable) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("spikenerf_report_energy_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir / "in");
+  json sc = rec("systemc", 30, 1.0);
+  sc["rays"] = 16;
+  sc["width"] = 100;
+  sc["height"] = 100;
+  sc["samples"] = {{"evaluated", 1000}};
+  sc["cycles"] = 500;
+  sc["latency_s"] = {{"total", 2e-3}};
+  sc["energy_j"]["snn_arch"] = {{"total", 2e-3}, {"per_component", {{"weight_sram", 1.5e-3}, {"leakage", 0.5e-3}}}};
+  sc["energy_j"]["ann_arch"] = {{"total", 1e-4}, {"latency_s", 1e-4}, {"cycles", 50}, {"per_component", {{"mac_array", 1e-4}}}};
+  json g = sc;
+  g["backend"] = "golden";
+  g["cycles"] = 0;
+  g["latency_s"] = {{"total", 0.0}};
+  g["dataflow_model"] = {{"clock_hz", 5e5}, {"event", {{"total", 4e-3}, {"cycles", 1000}}}};
+  write_file_atomic((dir / "in" / "sc.json").string(), sc.dump());
+  write_file_atomic((dir / "in" / "g.json").string(), g.dump());
+  const ReportOutput r = build_report((dir / "in").string(), (dir / "out").string(), "");
+  // 10000 pixels / 16 rays = 625: 2 mJ -> 1250 mJ per frame; 2e-3 J / 1000 samples = 2000 nJ;
+  // fps = 1 / (2 ms · 625) = 0.8; the ANN 62.5 mJ per frame; ratio 0.05.
+  EXPECT_NE(r.markdown.find("| 1250.000 | 62.500 | 0.0500 | 2000.0 | 100.0 |"), std::string::npos) << r.markdown;
+  EXPECT_NE(r.markdown.find("| 0.8 |"), std::string::npos);
+  // golden: 4 mJ of the model -> 2500 mJ per frame, 1000 cycles at 0.5 MHz = 2 ms -> 0.8 fps.
+  EXPECT_NE(r.markdown.find("(event: model) | 100×100 | 30.000 | – | 2500.000 | 62.500 | 0.0250 | 4000.0 |"),
+            std::string::npos);
+  EXPECT_NE(r.markdown.find("weight_sram 937.500 (75%)"), std::string::npos);
+  std::filesystem::remove_all(dir);
 }
