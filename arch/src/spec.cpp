@@ -5,6 +5,7 @@
 #include "workloads/io/atomic_file.hpp"
 #include "workloads/io/error.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -26,17 +27,29 @@ static uint32_t mesh_side(uint32_t cores) {
   return s;
 }
 
-uint32_t broadcast_hops(Topology t, uint32_t cores) {
+uint32_t broadcast_hops_from(Topology t, uint32_t cores, uint32_t src) {
   if (cores <= 1) return 1;  // the core's own port into its consumers still takes one hop
   switch (t) {
     case Topology::CROSSBAR: return 1;
-    case Topology::RING: return cores - 1;  // unidirectional ring, worst destination
+    case Topology::RING: return cores - 1;  // unidirectional ring: src+1, ..., src-1
     case Topology::MESH: {
       const uint32_t s = mesh_side(cores);
-      return 2 * (s - 1);  // corner to corner, XY routing
+      const auto dist = [s](uint32_t a, uint32_t b) {
+        const uint32_t ax = a % s, ay = a / s, bx = b % s, by = b / s;
+        return (ax > bx ? ax - bx : bx - ax) + (ay > by ? ay - by : by - ay);
+      };
+      uint32_t h = 1;
+      for (uint32_t d = 0; d < cores; ++d) h = std::max(h, dist(src, d));
+      return h;
     }
   }
   return 1;
+}
+
+uint32_t broadcast_hops(Topology t, uint32_t cores) {
+  uint32_t h = 1;
+  for (uint32_t c = 0; c < std::max<uint32_t>(cores, 1); ++c) h = std::max(h, broadcast_hops_from(t, cores, c));
+  return h;
 }
 
 uint32_t broadcast_links(Topology t, uint32_t cores) {

@@ -94,8 +94,13 @@ uint64_t fnv1a64(const std::string& bytes);
 const char* to_string(Kind k);
 const char* to_string(Topology t);
 
-// Hops a spike takes to reach every core (router latency of the last spike, in hops).
+// Hops a spike takes to reach every core (router latency of the last spike, in hops), over
+// all sources: the largest broadcast_hops_from.
 uint32_t broadcast_hops(Topology t, uint32_t cores);
+// Hops from core `src` to the farthest other core (its broadcast path's length): 1 on a
+// crossbar or with one core (its own port), (d - src) mod cores on the unidirectional ring,
+// the XY (Manhattan) distance on the mesh (core d at x = d mod s, y = d / s, s = ceil(sqrt)).
+uint32_t broadcast_hops_from(Topology t, uint32_t cores, uint32_t src);
 // Links a broadcast spike traverses in total (router energy per spike, in hops).
 uint32_t broadcast_links(Topology t, uint32_t cores);
 

@@ -1,11 +1,15 @@
-// One neuron core (docs/architecture.md, "The SNPU machine" and cycle model v1.1): NLanes AC
-// lanes, the core's weight, bias and vmem macros (snpu_sram: one row holds a word per lane;
-// the vmem holds v of IF layers and acc of OUT layers, 48 bit), the core's spike FIFO, its
-// event scanner and its sequencer. For one sample's layer step the core owns neurons
-// [base, base+m) of the layer and runs chunks of NLanes consecutive neurons:
-//   StChunk (1: bias read, psum clear) -> StSpk (wf cycles per spike, the lane adds in the
-//   last) -> StWb (vm cycles, vmem read-modify-write and threshold, spikes to the FIFO when
-//   they fit) -> StStall (fifo_full) ... -> StDrain (until the FIFO is empty) -> StHop (H).
+// One neuron core (docs/architecture.md, "The SNPU machine" and "Cycle model contract"):
+// NLanes AC lanes, the core's weight, bias and vmem macros (snpu_sram: one row holds a word
+// per lane; the vmem holds v of IF layers and acc of OUT layers, 48 bit), the core's spike
+// FIFO, its event scanner and its sequencer. For one sample's layer step the core owns
+// neurons [base, base+m) of the layer and runs chunks of NLanes consecutive neurons:
+//   CsChunk (bias read, psum clear, the first spike's first weight beat) -> CsSpk (one beat of
+//   the banked weight macro per cycle: one word of every bank; a row of lanes * weight_bits
+//   bits is done when its bits are read, and its add lands in the next cycle, under the next
+//   row's first beat) -> CsWb (the vmem read-modify-write: one cycle with two ports, a read
+//   and a write cycle with one; spikes to the FIFO when they fit) -> CsStall (fifo_full) ...
+//   -> CsDrain (until the FIFO is empty) -> CsHop (until none of the core's spikes is still
+//   on the router's links after this cycle).
 module snpu_core #(
   parameter int NLanes  = 4,
   parameter int MaxD    = 32,
@@ -35,9 +39,11 @@ module snpu_core #(
   input  logic                      is_out_i,
   input  logic [5:0]                vmem_bits_i,
   input  logic [5:0]                thr_exp_i,
-  input  logic [7:0]                wf_i,
-  input  logic [7:0]                vm_i,
-  input  logic [7:0]                hop_i,
+  input  logic [5:0]                wbits_i,        // straps: weight width in the macro,
+  input  logic [15:0]               wbeat_bits_i,   // bits one beat reads (width x banks),
+  input  logic [1:0]                vports_i,       // vmem ports
+  input  logic                      link_busy_i,    // the router: a spike of this core is
+                                                    // still on a link after this cycle
   input  logic [15:0]               depth_i,
   // Source segments and vectors of the sample (from the spike buffer).
   input  logic [2:0]                n_src_i,
@@ -93,6 +99,9 @@ module snpu_core #(
   logic [15:0] pos_d, pos_q;
   logic [15:0] row_d, row_q;
   logic        neg_d, neg_q;
+  logic [15:0] hi_d, hi_q;              // bits of the current weight row read (0: new row)
+  logic        add_d, add_q;            // the row read last cycle is added this cycle
+  logic        nega_d, nega_q;          // and its sign
   logic [NLanes-1:0] held_d, held_q;    // fire bits of the chunk waiting for FIFO space
   logic [15:0] hk_d, hk_q;              // and its chunk
   logic [15:0] swf_d, swf_q, sbank_d, sbank_q, sfifo_d, sfifo_q, sdrain_d, sdrain_q;
@@ -137,8 +146,32 @@ module snpu_core #(
   logic [WAw-1:0]    waddr;
   logic [BAw-1:0]    baddr;
   logic [VAw-1:0]    vaddr;
+  logic              rd;                // a weight beat this cycle
+  logic [15:0]       rd_row;            // of this row
+  logic [15:0]       hi_n;              // bits of the row read after it
+  logic [15:0]       wrow_bits;
+  logic [NLanes-1:0] rmask;             // lanes whose weight is complete after the beat
+  logic              vrd;               // one vmem port: the read cycle of the write-back
+  logic              wb_cycle;          // CsWb's write cycle
 
-  assign waddr = WAw'(wbase_i + 32'(row_q) * 32'(chunks0_i) + 32'(k_q));
+  assign waddr = WAw'(wbase_i + 32'(rd_row) * 32'(chunks0_i) + 32'(k_q));
+  assign wrow_bits = 16'(32'(lanes_i) * 32'(wbits_i));
+  assign hi_n = 16'(32'(hi_q) + 32'(wbeat_bits_i));
+  assign wb_cycle = st_q == CsWb && (vports_i >= 2'd2 || beat_q != 8'd0);
+
+  // Lane n's weight occupies bits [n*wbits, (n+1)*wbits) of the row: it is in the macro's
+  // output register once a beat has read past its last bit.
+  always_comb begin
+    logic [31:0] e;
+    e = '0;
+    rmask = '0;
+    if (rd) begin
+      for (int n = 0; n < NLanes; n++) begin
+        e = e + 32'(wbits_i);
+        rmask[n] = e <= 32'(hi_n);
+      end
+    end
+  end
   assign baddr = BAw'(bbase_i + 32'(k_q));
   assign vaddr = VAw'(vbase_i + 32'(p_i) * 32'(chunks0_i) + 32'(k_q));
   assign last_chunk = (32'(k_q) + 32'd1) * 32'(lanes_i) >= 32'(m_i);
@@ -154,7 +187,7 @@ module snpu_core #(
   // while stalled (kept apart from the sequencer so the FIFO's admission is not a loop).
   always_comb begin
     push_fire = '0;
-    if (st_q == CsWb && beat_q + 8'd1 >= vm_i && !is_out_i) push_fire = fire;
+    if (wb_cycle && !is_out_i) push_fire = fire;
     if (st_q == CsStall) push_fire = held_q;
   end
 
@@ -166,6 +199,9 @@ module snpu_core #(
     pos_d    = pos_q;
     row_d    = row_q;
     neg_d    = neg_q;
+    hi_d     = hi_q;
+    add_d    = 1'b0;
+    nega_d   = nega_q;
     held_d   = held_q;
     hk_d     = hk_q;
     swf_n    = swf_q;
@@ -174,60 +210,61 @@ module snpu_core #(
     sdrain_n = sdrain_q;
     fired_n  = fired_q;
     chunk_clear = 1'b0;
-    add         = 1'b0;
+    add         = add_q;
     wb          = 1'b0;
+    vrd         = 1'b0;
     push        = 1'b0;
+    rd          = 1'b0;
+    rd_row      = row_q;
     kd          = k_q;
     sc_cur_seg  = seg_q;
     sc_cur_pos  = pos_q;
     last_o      = 1'b0;
-    first_chunk_add_o = 1'b0;
+    first_chunk_add_o = add_q && k_q == 16'd0;
 
     unique case (st_q)
       CsIdle: ;
-      CsChunk: begin
-        chunk_clear = 1'b1;
-        sc_cur_seg  = '0;
-        sc_cur_pos  = src_begin_i[0];
-        beat_d      = '0;
-        if (sc_found) begin
-          st_n  = CsSpk;
-          seg_d = sc_seg;
-          pos_d = sc_idx + 16'd1;
-          row_d = src_row_i[sc_seg] + sc_idx - src_begin_i[sc_seg];
-          neg_d = sc_neg;
-        end else begin
-          st_n = CsWb;
+      CsChunk, CsSpk: begin
+        if (st_q == CsChunk) begin
+          chunk_clear = 1'b1;
+          sc_cur_seg  = '0;
+          sc_cur_pos  = src_begin_i[0];
+          beat_d      = '0;
+          st_n        = CsSpk;
         end
-      end
-
-      CsSpk: begin
-        beat_d = beat_q + 8'd1;
-        if (beat_q + 8'd1 >= wf_i) begin
-          add    = 1'b1;
-          beat_d = '0;
-          swf_n  = swf_q + 16'(wf_i) - 16'd1;
-          first_chunk_add_o = k_q == 16'd0;
-          if (sc_found) begin
-            seg_d = sc_seg;
-            pos_d = sc_idx + 16'd1;
-            row_d = src_row_i[sc_seg] + sc_idx - src_begin_i[sc_seg];
-            neg_d = sc_neg;
+        if (st_q == CsSpk && hi_q != 16'd0) begin
+          rd    = 1'b1;  // the row needs more beats: the lanes wait for its words
+          swf_n = swf_q + 16'd1;
+        end else if (sc_found) begin
+          rd     = 1'b1;  // the next spike's row, its first beat
+          rd_row = src_row_i[sc_seg] + sc_idx - src_begin_i[sc_seg];
+          seg_d  = sc_seg;
+          pos_d  = sc_idx + 16'd1;
+          row_d  = rd_row;
+          neg_d  = sc_neg;
+        end else begin
+          st_n = CsWb;  // no more spikes (this cycle holds the last add, if any)
+        end
+        if (rd) begin
+          if (hi_n >= wrow_bits) begin
+            hi_d   = '0;
+            add_d  = 1'b1;
+            nega_d = (st_q == CsSpk && hi_q != 16'd0) ? neg_q : sc_neg;
           end else begin
-            st_n = CsWb;
+            hi_d = hi_n;
           end
         end
       end
 
       CsWb, CsStall: begin
-        if (st_q == CsWb) begin
-          beat_d = beat_q + 8'd1;
-        end
-        if (st_q == CsStall || beat_q + 8'd1 >= vm_i) begin
+        if (st_q == CsWb && !wb_cycle) begin
+          vrd     = 1'b1;  // one vmem port: the read takes it this cycle, the write the next
+          beat_d  = 8'd1;
+          sbank_n = sbank_q + 16'd1;
+        end else begin
           if (st_q == CsWb) begin
             beat_d  = '0;
             wb      = 1'b1;
-            sbank_n = sbank_q + 16'(vm_i) - 16'd1;
             held_d  = is_out_i ? '0 : fire;
             hk_d    = k_q;
           end else begin
@@ -241,9 +278,8 @@ module snpu_core #(
               st_n = CsChunk;
             end else if (32'(fcount) - 32'(fpop) + 32'($countones(push_fire)) != 0) begin
               st_n = CsDrain;
-            end else if (fired_n != 16'd0 && hop_i != 8'd0) begin
+            end else if (fpop || link_busy_i) begin
               st_n = CsHop;
-              beat_d = '0;
             end else begin
               st_n   = CsIdle;
               last_o = 1'b1;
@@ -257,21 +293,12 @@ module snpu_core #(
 
       CsDrain: begin
         sdrain_n = sdrain_q + 16'd1;
-        if (fcount == 16'd1) begin  // this cycle's pop empties the FIFO
-          if (hop_i != 8'd0) begin
-            st_n   = CsHop;
-            beat_d = '0;
-          end else begin
-            st_n   = CsIdle;
-            last_o = 1'b1;
-          end
-        end
+        if (fcount == 16'd1) st_n = CsHop;  // this cycle's pop empties the FIFO
       end
 
-      CsHop: begin
+      CsHop: begin  // the router carries the core's last spikes to the farthest core
         sdrain_n = sdrain_q + 16'd1;
-        beat_d   = beat_q + 8'd1;
-        if (beat_q + 8'd1 >= hop_i) begin
+        if (!link_busy_i) begin
           st_n   = CsIdle;
           last_o = 1'b1;
         end
@@ -316,6 +343,9 @@ module snpu_core #(
       pos_q    <= '0;
       row_q    <= '0;
       neg_q    <= 1'b0;
+      hi_q     <= '0;
+      add_q    <= 1'b0;
+      nega_q   <= 1'b0;
       held_q   <= '0;
       hk_q     <= '0;
       swf_q    <= '0;
@@ -331,6 +361,9 @@ module snpu_core #(
       pos_q    <= pos_d;
       row_q    <= row_d;
       neg_q    <= neg_d;
+      hi_q     <= hi_d;
+      add_q    <= add_d;
+      nega_q   <= nega_d;
       held_q   <= held_d;
       hk_q     <= hk_d;
       swf_q    <= swf_d;
@@ -377,12 +410,19 @@ module snpu_core #(
   logic [15:0]            w_xr_unused;  // no extra read ports on weight and bias macros
   logic [31:0]            b_xr_unused;
   logic                   v_host;
+  logic [NLanes*48-1:0]   v_cap_q, v_use;  // one port: the row read in the cycle before the write
+
+  always_ff @(posedge clk_i) begin
+    if (vrd) v_cap_q <= v_row;
+  end
+  assign v_use = vports_i >= 2'd2 ? v_row : v_cap_q;
 
   always_comb begin
     for (int n = 0; n < NLanes; n++) host_mask[n] = host_lane_i == 6'(n);
   end
 
-  snpu_sram #(.Width(16), .Depth(WDepth), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0)) u_wmem (
+  snpu_sram #(.Width(16), .Depth(WDepth), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0),
+              .SyncRead(1'b1)) u_wmem (
     .clk_i    (clk_i),
     .rst_ni   (rst_ni),
     .clr_i    (1'b0),
@@ -390,7 +430,8 @@ module snpu_core #(
     .waddr_i  (host_addr_i[WAw-1:0]),
     .wmask_i  (host_mask),
     .wdata_i  ({NLanes{host_data_i[15:0]}}),
-    .rd_en_i  (add),
+    .rd_en_i  (rd),
+    .rmask_i  (rmask),
     .raddr_i  (waddr),
     .rdata_o  (w_row),
     .xraddr_i (WAw'(0)),
@@ -398,7 +439,8 @@ module snpu_core #(
     .xrdata_o (w_xr_unused)
   );
 
-  snpu_sram #(.Width(32), .Depth(BDepth), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0)) u_bmem (
+  snpu_sram #(.Width(32), .Depth(BDepth), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0),
+              .SyncRead(1'b1)) u_bmem (
     .clk_i    (clk_i),
     .rst_ni   (rst_ni),
     .clr_i    (1'b0),
@@ -406,7 +448,8 @@ module snpu_core #(
     .waddr_i  (host_addr_i[BAw-1:0]),
     .wmask_i  (host_mask),
     .wdata_i  ({NLanes{host_data_i[31:0]}}),
-    .rd_en_i  (wb),
+    .rd_en_i  (chunk_clear),
+    .rmask_i  ({NLanes{1'b1}}),
     .raddr_i  (baddr),
     .rdata_o  (b_row),
     .xraddr_i (BAw'(0)),
@@ -434,7 +477,8 @@ module snpu_core #(
     .waddr_i  (wb ? vaddr : host_addr_i[VAw-1:0]),
     .wmask_i  (wb ? valid : host_mask),
     .wdata_i  (wb ? v_new : {NLanes{host_data_i}}),
-    .rd_en_i  (wb),
+    .rd_en_i  ((wb && vports_i >= 2'd2) || vrd),
+    .rmask_i  ({NLanes{1'b1}}),
     .raddr_i  (vaddr),
     .rdata_o  (v_row),
     .xraddr_i (xaddr),
@@ -452,7 +496,7 @@ module snpu_core #(
       .rst_ni   (rst_ni),
       .clear_i  (chunk_clear),
       .add_i    (add),
-      .neg_i    (neg_q),
+      .neg_i    (nega_q),
       .weight_i (w_row[n*16 +: 16]),
       .psum_o   (psum)
     );
@@ -462,7 +506,7 @@ module snpu_core #(
       .is_out_i    (is_out_i),
       .vmem_bits_i (vmem_bits_i),
       .thr_exp_i   (thr_exp_i),
-      .state_i     (v_row[n*48 +: 48]),
+      .state_i     (v_use[n*48 +: 48]),
       .bias_i      (b_row[n*32 +: 32]),
       .psum_i      (psum),
       .state_o     (v_new[n*48 +: 48]),

@@ -67,9 +67,12 @@ module snpu_ctrl #(
   output logic                              core_is_out_o,
   output logic [5:0]                        core_vmem_bits_o,
   output logic [5:0]                        core_thr_exp_o,
-  output logic [7:0]                        core_wf_o,
-  output logic [7:0]                        core_vm_o,
-  output logic [7:0]                        core_hop_o,
+  output logic [5:0]                        core_wbits_o,      // weight width in the macro
+  output logic [15:0]                       core_wbeat_bits_o, // one word of every bank
+  output logic [1:0]                        core_vports_o,
+  output logic [1:0]                        rt_topo_o,         // router straps
+  output logic [3:0]                        rt_hop_regs_o,
+  output logic [6:0]                        rt_cores_o,
   output logic [15:0]                       core_depth_o,
   output logic [2:0]                        core_n_src_o,
   output logic [3:0][15:0]                  core_src_begin_o,
@@ -109,7 +112,7 @@ module snpu_ctrl #(
   // ---------------------------------------------------------------- host-written memories
   logic [31:0] code_q  [MaxCode];
   logic [31:0] desc_q  [MaxL * LdFields];
-  logic [63:0] cfg_q   [CfgNum];
+  logic [63:0] cfg_q   [32];
   logic [31:0] rate_q  [MaxP * MaxIn];
   logic [31:0] sid_q   [MaxP];
   logic [15:0] delta_q [MaxP];
@@ -119,7 +122,7 @@ module snpu_ctrl #(
       unique case (host_sel_i)
         SpCode:   code_q[host_addr_i[Cw-1:0]] <= host_data_i[31:0];
         SpLayer:  desc_q[host_addr_i[$clog2(MaxL * LdFields)-1:0]] <= host_data_i[31:0];
-        SpCfg:    cfg_q[host_addr_i[3:0]] <= host_data_i;
+        SpCfg:    cfg_q[host_addr_i[4:0]] <= host_data_i;
         SpRate:   rate_q[host_addr_i[$clog2(MaxP * MaxIn)-1:0]] <= host_data_i[31:0];
         SpSample: begin
           sid_q[host_addr_i[Pw-1:0]]   <= host_data_i[31:0];
@@ -138,7 +141,8 @@ module snpu_ctrl #(
   logic [5:0]  vbits;
   logic [15:0] n_rays, spr, n_p;
   logic [6:0]  cores, lanes, elanes, etslanes;
-  logic [7:0]  wf, vm, hop;
+  logic [5:0]  wbits;
+  logic [15:0] wwidth, wbanks;
   logic [15:0] depth;
 
   assign seed     = cfg_q[CfgSeed][31:0];
@@ -152,10 +156,10 @@ module snpu_ctrl #(
   assign cores    = cfg_q[CfgCores][6:0];
   assign lanes    = cfg_q[CfgLanes][6:0];
   assign elanes   = cfg_q[CfgEncLanes][6:0];
-  assign wf       = cfg_q[CfgWf][7:0];
-  assign vm       = cfg_q[CfgVm][7:0];
+  assign wbits    = cfg_q[CfgWBits][5:0];
+  assign wwidth   = cfg_q[CfgWWidth][15:0];
+  assign wbanks   = cfg_q[CfgWBanks][15:0];
   assign depth    = cfg_q[CfgDepth][15:0];
-  assign hop      = cfg_q[CfgHop][7:0];
   assign etslanes = cfg_q[CfgEtsLanes][6:0];
 
   // ---------------------------------------------------------------- architectural state
@@ -218,9 +222,12 @@ module snpu_ctrl #(
   assign core_is_out_o    = l_is_out;
   assign core_vmem_bits_o = vbits;
   assign core_thr_exp_o   = 6'(ld(lay_sel, LdThr));
-  assign core_wf_o        = wf;
-  assign core_vm_o        = vm;
-  assign core_hop_o       = hop;
+  assign core_wbits_o      = wbits;
+  assign core_wbeat_bits_o = 16'(32'(wwidth) * 32'(wbanks));
+  assign core_vports_o     = cfg_q[CfgVPorts][1:0];
+  assign rt_topo_o         = cfg_q[CfgTopo][1:0];
+  assign rt_hop_regs_o     = cfg_q[CfgHopRegs][3:0];
+  assign rt_cores_o        = cores;
   assign core_depth_o     = depth;
   assign core_n_src_o     = 3'(ld(lay_sel, LdNsrc));
 

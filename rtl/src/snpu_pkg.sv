@@ -17,7 +17,7 @@ package snpu_pkg;
   // Host write spaces (rtl/tb/rtl_backend.cpp lays the memories out, docs/verification.md).
   localparam logic [3:0] SpCode   = 4'd0;  // addr: word index
   localparam logic [3:0] SpLayer  = 4'd1;  // addr: layer*32 + field (LdKind..LdSeg)
-  localparam logic [3:0] SpCfg    = 4'd2;  // addr: CfgSeed..CfgVm
+  localparam logic [3:0] SpCfg    = 4'd2;  // addr: CfgSeed..CfgHopRegs
   localparam logic [3:0] SpRate   = 4'd3;  // addr: p*MaxIn + i
   localparam logic [3:0] SpSample = 4'd4;  // addr: p; data[31:0] sample_id, data[47:32] delta
   localparam logic [3:0] SpWeight = 4'd5;  // addr: {core[31:26], lane[25:20], local[19:0]}
@@ -58,12 +58,17 @@ package snpu_pkg;
   localparam int CfgCores   = 7;
   localparam int CfgLanes   = 8;
   localparam int CfgEncLanes = 9;
-  localparam int CfgWf      = 10;
-  localparam int CfgVm      = 11;
+  // Structure straps (docs/architecture.md, "Cycle model contract"): sizes of the macros and
+  // the interconnect that the cycles follow from; none of them is a count of cycles.
+  localparam int CfgWBits   = 10;  // weight_bits: the width of a weight in the weight macro
+  localparam int CfgVPorts  = 11;  // vmem_sram.ports
   localparam int CfgDepth   = 12;  // spike FIFO depth D
-  localparam int CfgHop     = 13;  // router latency H
+  localparam int CfgTopo    = 13;  // router.topology: 0 crossbar, 1 ring, 2 mesh
   localparam int CfgEtsLanes = 14;
-  localparam int CfgNum     = 15;
+  localparam int CfgWWidth  = 15;  // weight_sram.width_bits: one bank's word
+  localparam int CfgWBanks  = 16;  // weight_sram.banks
+  localparam int CfgHopRegs = 17;  // router.hop_cycles: link registers per hop
+  localparam int CfgNum     = 18;
 
   // Performance counters, in the order of sim::Counters where they exist; stalls and busy
   // cycles use the keys of docs/architecture.md (v1.1).

@@ -11,7 +11,7 @@ module snpu_top #(
   parameter int ELanes  = 16,
   parameter int NEts    = 4,
   parameter int MaxD    = 64,
-  parameter int MaxH    = 16,
+  parameter int MaxLinks = 16,
   parameter int MaxP    = 256,
   parameter int MaxL    = 8,
   parameter int MaxIn   = 128,
@@ -71,7 +71,12 @@ module snpu_top #(
   logic [15:0]              core_chunks0, core_p, core_depth;
   logic [31:0]              core_wbase, core_bbase, core_vbase;
   logic [5:0]               core_vmem_bits, core_thr_exp;
-  logic [7:0]               core_wf, core_vm, core_hop;
+  logic [5:0]               core_wbits;
+  logic [15:0]              core_wbeat_bits;
+  logic [1:0]               core_vports, rt_topo;
+  logic [3:0]               rt_hop_regs;
+  logic [6:0]               rt_cores;
+  logic [NCores-1:0]        link_busy;
   logic [2:0]               core_n_src;
   logic [3:0][15:0]         core_src_begin, core_src_n, core_src_row;
   logic [NCores-1:0]        core_busy, core_last, core_add0, core_pop;
@@ -131,9 +136,12 @@ module snpu_top #(
     .core_is_out_o    (core_is_out),
     .core_vmem_bits_o (core_vmem_bits),
     .core_thr_exp_o   (core_thr_exp),
-    .core_wf_o        (core_wf),
-    .core_vm_o        (core_vm),
-    .core_hop_o       (core_hop),
+    .core_wbits_o     (core_wbits),
+    .core_wbeat_bits_o (core_wbeat_bits),
+    .core_vports_o    (core_vports),
+    .rt_topo_o        (rt_topo),
+    .rt_hop_regs_o    (rt_hop_regs),
+    .rt_cores_o       (rt_cores),
     .core_depth_o     (core_depth),
     .core_n_src_o     (core_n_src),
     .core_src_begin_o (core_src_begin),
@@ -205,10 +213,14 @@ module snpu_top #(
     .neg3_o       (neg3)
   );
 
-  snpu_router #(.NCores (NCores), .MaxH (MaxH)) u_router (
+  snpu_router #(.NCores (NCores), .MaxLinks (MaxLinks)) u_router (
     .clk_i       (clk_i),
     .rst_ni      (rst_ni),
-    .hop_i       (core_hop),
+    .start_i     (start_i),
+    .topo_i      (rt_topo),
+    .hop_regs_i  (rt_hop_regs),
+    .cores_i     (rt_cores),
+    .busy_o      (link_busy),
     .in_valid_i  (core_pop),
     .in_idx_i    (core_head),
     .out_valid_o (dlv_valid),
@@ -258,9 +270,10 @@ module snpu_top #(
       .is_out_i          (core_is_out),
       .vmem_bits_i       (core_vmem_bits),
       .thr_exp_i         (core_thr_exp),
-      .wf_i              (core_wf),
-      .vm_i              (core_vm),
-      .hop_i             (core_hop),
+      .wbits_i           (core_wbits),
+      .wbeat_bits_i      (core_wbeat_bits),
+      .vports_i          (core_vports),
+      .link_busy_i       (link_busy[c]),
       .depth_i           (core_depth),
       .n_src_i           (core_n_src),
       .src_begin_i       (core_src_begin),

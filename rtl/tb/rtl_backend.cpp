@@ -31,7 +31,8 @@ enum : uint32_t {
 };
 enum : uint32_t {
   CfgSeed = 0, CfgCoding = 1, CfgTau = 2, CfgNin = 3, CfgVbits = 4, CfgRays = 5, CfgSpr = 6, CfgCores = 7,
-  CfgLanes = 8, CfgEncLanes = 9, CfgWf = 10, CfgVm = 11, CfgDepth = 12, CfgHop = 13, CfgEtsLanes = 14
+  CfgLanes = 8, CfgEncLanes = 9, CfgWBits = 10, CfgVPorts = 11, CfgDepth = 12, CfgTopo = 13, CfgEtsLanes = 14,
+  CfgWWidth = 15, CfgWBanks = 16, CfgHopRegs = 17
 };
 enum : uint32_t {
   CntCycles = 0, CntSteps, CntInSpikes, CntSpikes, CntAc, CntBias, CntSat, CntEtsStop, CntEtsCont, CntWReads,
@@ -40,6 +41,9 @@ enum : uint32_t {
 };
 
 uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
+static_assert(static_cast<uint32_t>(arch::Topology::CROSSBAR) == 0 && static_cast<uint32_t>(arch::Topology::RING) == 1 &&
+                  static_cast<uint32_t>(arch::Topology::MESH) == 2,
+              "CfgTopo encodes the topology as snpu_router.sv decodes it");
 
 uint32_t pack(uint32_t core, uint32_t lane, uint32_t local) { return core << 26 | lane << 20 | local; }
 
@@ -50,9 +54,12 @@ struct LayerLayout {
   uint32_t nc = 0, chunks0 = 0, wbase = 0, bbase = 0, vbase = 0;
 };
 
-// The runtime configuration registers for an architecture (docs/architecture.md, v1/v1.1).
+// The configuration straps of an architecture (docs/architecture.md, "Cycle model contract"):
+// which units are present and how the macros and the router are built. None is a cycle count:
+// the cycles follow from the structure the straps select.
 struct ArchRegs {
-  uint32_t cores, lanes, enc, ets, wf, vm, hop, depth;
+  uint32_t cores, lanes, enc, ets, depth;
+  uint32_t wbits, wwidth, wbanks, vports, topo, hop_regs;
 };
 
 ArchRegs arch_regs(const arch::ArchSpec& a) {
@@ -61,10 +68,13 @@ ArchRegs arch_regs(const arch::ArchSpec& a) {
   r.lanes = a.lanes_per_core;
   r.enc = a.encoder.lanes;
   r.ets = a.ets.lanes;
-  r.wf = static_cast<uint32_t>(ceil_div(uint64_t{a.lanes_per_core} * a.weight_bits, a.weight_sram.row_bits()));
-  r.vm = a.vmem_sram.ports >= 2 ? 1 : 2;
-  r.hop = a.router.hop_cycles * arch::broadcast_hops(a.router.topology, a.cores);
   r.depth = a.spike_fifo.depth;
+  r.wbits = a.weight_bits;
+  r.wwidth = a.weight_sram.width_bits;
+  r.wbanks = a.weight_sram.banks;
+  r.vports = a.vmem_sram.ports;
+  r.topo = static_cast<uint32_t>(a.router.topology);
+  r.hop_regs = a.router.hop_cycles;
   return r;
 }
 
@@ -72,7 +82,7 @@ ArchRegs arch_regs(const arch::ArchSpec& a) {
 
 RtlLimits rtl_limits() {
   using namespace params;
-  return {kArch,    kNCores,   kNLanes, kELanes, kNEts,  kMaxD,   kMaxH,   kMaxP,
+  return {kArch,    kNCores,   kNLanes, kELanes, kNEts,  kMaxD,   kMaxLinks, kMaxP,
           kMaxL,    kMaxIn,    kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage};
 }
 
@@ -142,8 +152,16 @@ struct RtlBackend::Impl {
     need("ets.lanes", regs.ets, static_cast<uint64_t>(L.ets_lanes));
     need("spike_fifo.depth", regs.depth, static_cast<uint64_t>(L.fifo_ring));
     need("packet.samples", arch.packet.samples, static_cast<uint64_t>(L.max_samples));
-    need("router latency (hop_cycles x hops)", regs.hop, static_cast<uint64_t>(L.max_hop));
-    need("weight fetch cycles", regs.wf, 255);
+    uint64_t links = 0;  // the longest router path, in link registers
+    for (uint32_t c = 0; c < regs.cores; ++c)
+      links = std::max<uint64_t>(links, uint64_t{regs.hop_regs} * arch::broadcast_hops_from(arch.router.topology,
+                                                                                                regs.cores, c));
+    need("router path (hop_cycles x hops)", links, static_cast<uint64_t>(L.max_links));
+    need("router.hop_cycles", regs.hop_regs, 15);
+    need("weight_bits", regs.wbits, 16);
+    need("weight_sram.width_bits x banks", uint64_t{regs.wwidth} * regs.wbanks, 32768);
+    need("vmem_sram.ports", regs.vports, 3);
+    need("cores (router straps)", regs.cores, 127);
     if (regs.depth < regs.lanes)
       fail("rtl: arch {}: spike_fifo.depth {} < lanes_per_core {}", arch.name, regs.depth, regs.lanes);
     for (size_t k = 0; k < prog.nets.size(); ++k) {
@@ -231,9 +249,10 @@ struct RtlBackend::Impl {
         {CfgVbits, c.vmem_bits}, {CfgRays, rays},
         {CfgSpr, spr},           {CfgCores, regs.cores},
         {CfgLanes, regs.lanes},  {CfgEncLanes, regs.enc},
-        {CfgWf, regs.wf},        {CfgVm, regs.vm},
-        {CfgDepth, regs.depth},  {CfgHop, regs.hop},
-        {CfgEtsLanes, regs.ets}};
+        {CfgWBits, regs.wbits},  {CfgVPorts, regs.vports},
+        {CfgDepth, regs.depth},  {CfgTopo, regs.topo},
+        {CfgEtsLanes, regs.ets}, {CfgWWidth, regs.wwidth},
+        {CfgWBanks, regs.wbanks}, {CfgHopRegs, regs.hop_regs}};
     for (const auto& [a, v] : cfg) write(SpCfg, a, v);
     loaded_net = k;
   }

@@ -24,7 +24,7 @@ struct RtlOptions {
 // The compiled-in maxima of the verilated model (rtl/CMakeLists.txt, SPIKENERF_RTL_ARCH).
 struct RtlLimits {
   std::string arch;
-  int cores, lanes, enc_lanes, ets_lanes, fifo_ring, max_hop;
+  int cores, lanes, enc_lanes, ets_lanes, fifo_ring, max_links;  // max_links: link registers per router path
   int max_samples, max_layers, max_inputs, max_width, max_code;
   int weight_depth, bias_depth, vmem_depth;  // words per lane bank
   bool coverage;

@@ -10,8 +10,8 @@ namespace spikenerf::sim::sc {
 using isa::LayerKind;
 using isa::SrcKind;
 
-NeuronCore::NeuronCore(sc_core::sc_module_name n, uint32_t index, Snpu& m, SpikeFifo& fifo)
-    : ClockedModule(n, m.cfg.skip_idle), c_(index), m_(m), fifo_(fifo) {
+NeuronCore::NeuronCore(sc_core::sc_module_name n, uint32_t index, Snpu& m, SpikeFifo& fifo, SpikeLink& link)
+    : ClockedModule(n, m.cfg.skip_idle), c_(index), m_(m), fifo_(fifo), link_(link) {
   SC_HAS_PROCESS(NeuronCore);
   SC_METHOD(clocked);
   sensitive << clk.pos();
@@ -65,6 +65,8 @@ void NeuronCore::compute(size_t p) {
   c.vmem_writes += m;
   const int32_t* B = net.biases.data() + d.b_off + lo;
   fired_.assign(slice_.chunks, 0);
+  ids_.clear();
+  const bool via_router = !m_.cfg.skip_idle;  // cycle-stepped: the spikes travel as ids
   uint64_t sats = 0;
   if (d.kind == LayerKind::IF) {
     const int64_t vlo = num::vmem_min(static_cast<int>(net.consts.vmem_bits));
@@ -78,7 +80,8 @@ void NeuronCore::compute(size_t p) {
       const int64_t z = num::sat(int64_t{v[o]} + B[o] + psum[o], vlo, vhi, sat);
       sats += sat;
       const bool f = z >= thr;  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
-      s[o] = f;
+      s[o] = f && !via_router;
+      if (f && via_router) ids_.push_back(static_cast<uint32_t>(lo + o));
       v[o] = static_cast<num::Vmem>(f ? z - thr : z);
       fired_[o / m_.cfg.tm.lanes] += f;
       total += f;
@@ -116,7 +119,7 @@ void NeuronCore::begin_step() {
   fin_value_ = (uint64_t{seq_} << 32) | i_;
   if (slice_.m > 0) compute(samples_[i_]);
   else n_spk_ = 0, fired_.clear();
-  closed_ = core_step(n_spk_, fired_, m_.cfg.tm);
+  closed_ = core_step(n_spk_, fired_, m_.cfg.tm, m_.cfg.tm.hop(c_));
   m_.units.core[c_] += closed_.T;
   if (skip()) {
     // Every core computed its step in this same delta; half a cycle later all T_c are known
@@ -133,9 +136,13 @@ void NeuronCore::begin_step() {
   }
   state_ = State::STEP;
   fifo_.reset(m_.cfg.tm.fifo_depth);
-  phase_ = Phase::CHUNK;
-  k_ = 0, cyc_ = 0, hop_ = 0, cycles_ = 0;
-  pending_write_ = false;
+  {
+    const isa::LayerDesc& d = m_.cfg.net->layers[layer_];
+    link_.reset(d.kind == LayerKind::IF ? m_.st.s[layer_].data() + size_t{samples_[i_]} * d.n_out : nullptr);
+  }
+  phase_ = Phase::FIRST;
+  k_ = 0, cycles_ = 0, id_off_ = 0;
+  pending_write_ = wb_read_ = false;
   ticked_ = CoreStep{};
   if (tick_cycle()) finish_step();
 }
@@ -159,44 +166,73 @@ void NeuronCore::finish_step() {
   state_ = State::BARRIER;
 }
 
+// One beat of the weight macro: one width_bits word from every bank of the current spike's
+// row (docs/architecture.md, "Weight macro"); the row is complete when its bits are all read.
+void NeuronCore::beat() {
+  const Timing& tm = m_.cfg.tm;
+  bits_ += tm.w_beat_bits;
+  if (bits_ >= tm.w_row_bits) {  // the add lands next cycle, under the next row's first beat
+    bits_ = 0;
+    --spk_left_;
+  }
+}
+
+bool NeuronCore::spikes_gone() const { return fifo_.occupancy() == 0 && !link_.persists(); }
+
 // One cycle of the cycle-stepped core, classified per docs/architecture.md.
 bool NeuronCore::tick_cycle() {
   const Timing& tm = m_.cfg.tm;
   ++cycles_;
   if (pending_write_) {
-    if (!fifo_.try_write(fired_[k_])) {
+    if (!fifo_.try_write(ids_.data() + id_off_, fired_[k_])) {
       ++ticked_.fifo_full;  // not ready: retry next cycle while the router drains
       return false;
     }
     pending_write_ = false;
+    id_off_ += fired_[k_];
     ++k_;
-    if (k_ == slice_.chunks) phase_ = Phase::TAIL;
+    phase_ = k_ == slice_.chunks ? Phase::TAIL : Phase::FIRST;
   }
-  if (phase_ == Phase::CHUNK) {
-    const uint64_t A = chunk_cycles(n_spk_, tm);
-    ++cyc_;
-    const uint64_t fetch_end = 1 + n_spk_ * tm.wf;
-    if (cyc_ > 1 && cyc_ <= fetch_end) {
-      if ((cyc_ - 2) % tm.wf != tm.wf - 1) ++ticked_.weight_fetch;
-    } else if (cyc_ > fetch_end && cyc_ - fetch_end == 2) {
-      ++ticked_.bank_conflict;
-    }
-    if (cyc_ < A) return false;
-    cyc_ = 0;
-    if (fired_[k_] > 0) {
-      pending_write_ = true;  // the write is attempted on the next edge
+  switch (phase_) {
+    case Phase::FIRST:  // bias read; the first spike's first beat
+      bits_ = 0;
+      spk_left_ = n_spk_;
+      if (spk_left_ > 0) beat();
+      phase_ = n_spk_ > 0 ? Phase::FETCH : Phase::WB;
       return false;
-    }
-    ++k_;
-    if (k_ < slice_.chunks) return false;
-    phase_ = Phase::TAIL;
-    return closed_.fired == 0;  // no spike at all: this chunk's last cycle ends the step
+    case Phase::FETCH:
+      if (bits_ > 0) {  // the row needs more beats: the lanes wait
+        ++ticked_.weight_fetch;
+        beat();
+      } else if (spk_left_ > 0) {
+        beat();  // the next spike's row, under the previous one's add
+      } else {
+        phase_ = Phase::WB;  // this cycle: the last add
+      }
+      return false;
+    case Phase::WB:
+      if (tm.vmem_ports < 2 && !wb_read_) {  // one port: the read takes it this cycle
+        wb_read_ = true;
+        ++ticked_.bank_conflict;
+        return false;
+      }
+      wb_read_ = false;  // the write-back: the chunk's spikes go to the FIFO on the next edge
+      if (fired_[k_] > 0) {
+        pending_write_ = true;
+        return false;
+      }
+      ++k_;
+      if (k_ < slice_.chunks) {
+        phase_ = Phase::FIRST;
+        return false;
+      }
+      phase_ = Phase::TAIL;
+      return spikes_gone();
+    case Phase::TAIL:  // the router drains the FIFO and the links
+      ++ticked_.spike_drain;
+      return spikes_gone();
   }
-  // TAIL: drain the FIFO (the router pops at this cycle's falling edge), then the hop latency.
-  ++ticked_.spike_drain;
-  if (fifo_.occupancy() > 0) return false;
-  ++hop_;
-  return hop_ == tm.hop;
+  return false;
 }
 
 void NeuronCore::step() {

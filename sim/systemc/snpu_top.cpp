@@ -33,7 +33,7 @@ SnpuTop::SnpuTop(sc_core::sc_module_name n, const std::string& vcd_path) : sc_co
   enc.done(enc_done);
 
   for (uint32_t c = 0; c < kMaxCores; ++c) {
-    cores.push_back(std::make_unique<NeuronCore>(("core" + std::to_string(c)).c_str(), c, m, fifos[c]));
+    cores.push_back(std::make_unique<NeuronCore>(("core" + std::to_string(c)).c_str(), c, m, fifos[c], links[c]));
     NeuronCore& k = *cores.back();
     k.clk(clk);
     k.run_seq(run_seq);

@@ -35,13 +35,14 @@ class SnpuTop : public sc_core::sc_module {
   sc_core::sc_signal<uint32_t> cmd_a{"cmd_a"}, cmd_b{"cmd_b"}, cmd_t{"cmd_t"}, pc{"pc"};
   sc_core::sc_vector<sc_core::sc_signal<uint64_t>> fin{"fin", kMaxCores};
   std::vector<SpikeFifo> fifos = std::vector<SpikeFifo>(kMaxCores);
+  std::vector<SpikeLink> links = std::vector<SpikeLink>(kMaxCores);
 
   ClockGen clock{"clock", m.cfg.skip_idle};
   Controller ctrl{"ctrl", m};
   HostDma dma{"dma", m};
   InputEncoder enc{"enc", m};
   std::vector<std::unique_ptr<NeuronCore>> cores;
-  SpikeRouter router{"router", m, fifos};
+  SpikeRouter router{"router", m, fifos, links};
   EtsUnit ets{"ets", m};
   OutputUnit out{"out", m};
 

@@ -2,8 +2,9 @@
 
 namespace spikenerf::sim::sc {
 
-SpikeRouter::SpikeRouter(sc_core::sc_module_name n, Snpu& m, std::vector<SpikeFifo>& fifos)
-    : sc_core::sc_module(n), m_(m), fifos_(fifos) {
+SpikeRouter::SpikeRouter(sc_core::sc_module_name n, Snpu& m, std::vector<SpikeFifo>& fifos,
+                         std::vector<SpikeLink>& links)
+    : sc_core::sc_module(n), m_(m), fifos_(fifos), links_(links) {
   SC_HAS_PROCESS(SpikeRouter);
   SC_METHOD(drain);
   sensitive << clk.neg();
@@ -15,7 +16,15 @@ void SpikeRouter::drain() {
     next_trigger(run_seq.value_changed_event());  // re-check the mode on the next run
     return;
   }
-  for (uint32_t c = 0; c < m_.cfg.tm.cores; ++c) popped_ += fifos_[c].pop();
+  const Timing& tm = m_.cfg.tm;
+  for (uint32_t c = 0; c < tm.cores; ++c) {
+    links_[c].advance();  // ids already on the links move first, the popped one enters behind
+    uint32_t id = 0;
+    if (fifos_[c].pop(id)) {
+      links_[c].enter(id, tm.hop(c));
+      ++popped_;
+    }
+  }
 }
 
 }  // namespace spikenerf::sim::sc

@@ -1,7 +1,9 @@
 #pragma once
-// The cycle-model formulas of docs/architecture.md ("Cycle model v1" and "v1.1"), written once
-// as pure functions. The SystemC modules use them in idle-skipping mode; the cycle-stepped mode
-// reproduces them cycle by cycle and the tests check that both agree.
+// The closed form of the SNPU's structure (docs/architecture.md, "Cycle model"): what the
+// banked weight macro, the vmem ports, the spike FIFO and the router's link registers cost,
+// written once as pure functions. Idle-skipping mode sleeps for these; the cycle-stepped mode
+// moves the same words and spike ids cycle by cycle (neuron_core, spike_router) and checks
+// that both agree.
 #include "arch/src/spec.hpp"
 
 #include <cstdint>
@@ -11,13 +13,20 @@ namespace spikenerf::sim::sc {
 
 constexpr uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
 
-// Per-run constants derived from the architecture.
+// Per-run structure of the architecture, and its closed form.
 struct Timing {
   uint32_t cores = 1, lanes = 1, fifo_depth = 1, enc_lanes = 1, ets_lanes = 1;
-  uint32_t wf = 1;   // cycles per weight-row chunk fetch
-  uint32_t vm = 1;   // cycles per vmem read-modify-write
-  uint32_t hop = 1;  // H: router latency of the last spike
+  // Structure: a chunk's weight row is lanes · weight_bits bits; one beat of the weight macro
+  // reads one width_bits word from each bank (synchronous, the data is there the next cycle).
+  uint32_t w_row_bits = 16, w_beat_bits = 16;
+  uint32_t vmem_ports = 2;  // 1: the neuron update reads then writes its row; 2: both at once
+  uint32_t hop_cycles = 1;  // link registers per router hop
+  std::vector<uint32_t> hops = {1};  // per core: hops of its broadcast path
+  // Closed form of that structure.
+  uint32_t wf = 1;  // beats per weight row: ceil(w_row_bits / w_beat_bits)
+  uint32_t vm = 1;  // cycles of the vmem read-modify-write: 2 with one port, else 1
   uint32_t links = 1;  // links a broadcast spike traverses
+  uint64_t hop(uint32_t c) const { return uint64_t{hop_cycles} * hops[c]; }  // H_c
 };
 Timing make_timing(const arch::ArchSpec& a);
 
@@ -27,7 +36,9 @@ struct CoreSlice {
 };
 CoreSlice core_slice(uint32_t n_out, uint32_t c, const Timing& tm);
 
-// Cycles of one chunk: 1 bias read + n_spk weight fetches of wf cycles + the vmem RMW.
+// Cycles of one chunk: the bias read with the first weight beat, n_spk rows of wf beats (each
+// spike's add lands in the cycle after its last beat, under the next spike's first beat), the
+// vmem read-modify-write.
 inline uint64_t chunk_cycles(uint64_t n_spk, const Timing& tm) { return 1 + n_spk * tm.wf + tm.vm; }
 
 // One core's layer step for one sample: the spike FIFO recurrence of docs/architecture.md.
@@ -36,11 +47,11 @@ struct CoreStep {
   uint64_t weight_fetch = 0;  // stall cycles by cause
   uint64_t bank_conflict = 0;
   uint64_t fifo_full = 0;
-  uint64_t spike_drain = 0;   // occ_final + H (when the core fired)
+  uint64_t spike_drain = 0;   // cycles after the last chunk until the last spike left the router
   uint64_t fired = 0;         // F_c
 };
-// `fired_per_chunk[k]` = f_k; its size is chunks_c.
-CoreStep core_step(uint64_t n_spk, const std::vector<uint32_t>& fired_per_chunk, const Timing& tm);
+// `fired_per_chunk[k]` = f_k; its size is chunks_c. H = H_c, the core's router path in cycles.
+CoreStep core_step(uint64_t n_spk, const std::vector<uint32_t>& fired_per_chunk, const Timing& tm, uint64_t H);
 
 inline uint64_t enc_cycles(uint64_t n_inputs, const Timing& tm) { return ceil_div(n_inputs, tm.enc_lanes); }
 inline uint64_t ets_cycles(uint64_t rays, uint64_t spr, const Timing& tm) { return ceil_div(rays, tm.ets_lanes) * spr; }

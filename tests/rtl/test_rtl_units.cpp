@@ -337,15 +337,21 @@ TEST(RtlMachine, SeveralWidthsSaturationAndEtsCutInOneLsb) {
   }
 }
 
-TEST(RtlMachine, FifoBackPressureAndManyCores) {
-  // 40 IF neurons that all fire every step on 1 lane-wide FIFO pressure: fifo_full stalls.
+// 40 IF neurons that all fire every step, then 4 OUT neurons; one ray of 2 samples.
+isa::Program all_fire_program() {
   std::vector<int16_t> w(2 * 40, 64);
   std::vector<int32_t> bias(40, 64);
   TinyLayer h{isa::LayerKind::IF, 40, 6, {inputs(0, 2)}, w, bias};
   std::vector<int16_t> wo(40 * 4, 1);
   TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 40)}, wo, {0, 0, 0, 0}};
-  const isa::Program p = tiny_program(2, {h, o}, 4, 4, 1, 1, 0, isa::Coding::DETERMINISTIC);
-  const sim::FixedBatch b = fixed_batch(1, 2, 2, {num::kRateMax, num::kRateMax, 0, 0}, {1, 1});
+  return tiny_program(2, {h, o}, 4, 4, 1, 1, 0, isa::Coding::DETERMINISTIC);
+}
+sim::FixedBatch all_fire_batch() { return fixed_batch(1, 2, 2, {num::kRateMax, num::kRateMax, 0, 0}, {1, 1}); }
+
+TEST(RtlMachine, FifoBackPressureAndManyCores) {
+  // 40 IF neurons that all fire every step on 1 lane-wide FIFO pressure: fifo_full stalls.
+  const isa::Program p = all_fire_program();
+  const sim::FixedBatch b = all_fire_batch();
   arch::ArchSpec a = arch::load_arch_named("default");
   a.spike_fifo.depth = a.lanes_per_core;  // D = N: full after one chunk
   a.cores = 2;
@@ -437,6 +443,59 @@ TEST(RtlMachine, BatchLargerThanThePacketMemoryRunsAsEqualPacketsInBothSimulator
       Error);
   sim::SystemcBackend sc(p, split, so);
   EXPECT_THROW(sc.run_fixed(b), Error);
+}
+
+// Cycles follow from the structure (docs/architecture.md, "Cycle model contract"): the same
+// program on the default spec and on specs that change only the weight macro's banks or width
+// or the router's topology or link registers. The rtl cycles move with each change exactly as
+// systemc's (both modes), every stall and busy counter equal, the outputs those of golden.
+TEST(RtlMachine, BanksWidthAndTopologySetTheCyclesInBothSimulators) {
+  // 40 IF neurons, all firing every step: 10 per core in one chunk of 16 lanes, so each step
+  // ends with 10 spikes in the FIFO and the router path of the core decides the last cycle.
+  const isa::Program p = all_fire_program();
+  const sim::FixedBatch b = all_fire_batch();
+  const arch::ArchSpec base = arch::load_arch_named("default");  // 128 x 2 bank bits, ring of 4
+  struct Variant {
+    const char* what;
+    arch::ArchSpec a;
+  };
+  std::vector<Variant> vs = {{"default", base}};
+  const auto add = [&](const char* what, auto&& edit) {
+    arch::ArchSpec a = base;
+    edit(a);
+    vs.push_back({what, a});
+  };
+  add("banks 1", [](arch::ArchSpec& a) { a.weight_sram.banks = 1; });          // 2 beats per row
+  add("width 32", [](arch::ArchSpec& a) { a.weight_sram.width_bits = 32; });   // 4 beats per row
+  add("crossbar", [](arch::ArchSpec& a) { a.router.topology = arch::Topology::CROSSBAR; });  // 1 hop
+  add("mesh", [](arch::ArchSpec& a) { a.router.topology = arch::Topology::MESH; });          // 2 hops
+  add("hop 2", [](arch::ArchSpec& a) { a.router.hop_cycles = 2; });             // 6 link registers
+  sim::GoldenBackend g(p);
+  const sim::BackendResult gr = g.run_fixed(b);
+  std::vector<uint64_t> cycles;
+  for (const Variant& v : vs) {
+    rtl::RtlBackend r(p, v.a, no_hash());
+    const sim::BackendResult rr = r.run_fixed(b);
+    EXPECT_EQ(rr.raw, gr.raw) << v.what;
+    EXPECT_EQ(diff_functional_counters(gr.counters, rr.counters), "") << v.what;
+    for (bool skip : {true, false}) {
+      sim::SystemcOptions so;
+      so.check_arch_hash = false;
+      so.skip_idle = skip;
+      sim::SystemcBackend sc(p, v.a, so);
+      const sim::BackendResult sr = sc.run_fixed(b);
+      EXPECT_EQ(sr.raw, gr.raw) << v.what << " skip=" << skip;
+      EXPECT_EQ(diff_timing_counters(sr.counters, rr.counters), "") << v.what << " skip=" << skip;
+    }
+    cycles.push_back(rr.counters.cycles);
+  }
+  // Each change moves the cycles, the way the structure says: more beats or longer paths cost.
+  EXPECT_LT(cycles[0], cycles[1]) << "one bank";
+  EXPECT_LT(cycles[1], cycles[2]) << "32-bit words";
+  EXPECT_GT(cycles[0], cycles[3]) << "crossbar";
+  EXPECT_GT(cycles[0], cycles[4]) << "mesh";
+  EXPECT_GT(cycles[4], cycles[3]) << "mesh vs crossbar";
+  EXPECT_LT(cycles[0], cycles[5]) << "two registers per hop";
 }
 
 }  // namespace

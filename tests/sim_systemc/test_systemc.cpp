@@ -96,8 +96,8 @@ void expect_same_timing(const Counters& a, const Counters& b) {
 }  // namespace
 
 // CLR 1 + SETT 1 + ENC (1 + ceil(1/4)) + LAYER 0 (1 + T0) + LAYER 1 (1 + T1) + LOOP 1 + HALT 1.
-// LAYER 0: one chunk, n_spk = 1: A = 1 + 1·wf + vm = 3; its one spike enters the FIFO
-// (occ 1), T0 = 3 + occ 1 + H 1 = 5. LAYER 1 (OUT, no FIFO): A = 1 + 1 + 1 = 3. Total 16.
+// LAYER 0: one chunk, n_spk = 1: A = 1 + 1·wf + vm = 3; its one spike enters the FIFO in
+// cycle 3, is popped in cycle 4 and leaves the router's link (H 1) in cycle 5: T0 = 5. LAYER 1 (OUT, no FIFO): A = 1 + 1 + 1 = 3. Total 16.
 TEST(SystemcCycles, OneSpikeIntoOneCore) {
   const auto p = hand_program(1, 1);
   for (bool skip : {true, false}) {
@@ -126,19 +126,21 @@ TEST(SystemcCycles, BankConflictAddsDocumentedStall) {
 }
 
 // 16 IF neurons in 4 chunks of 4 lanes; chunks 0 and 1 fire all 4, chunks 2 and 3 none.
-// A = 3. FIFO depth 4: chunk 0 writes (occ 4); chunk 1: occ 4−3 = 1, 1+4 > 4 → 1 stall
-// (fifo_full), occ 4; chunk 2: occ 1; chunk 3: occ 0. T0 = 4·3 + 1 + 0 + H 1 = 14.
-// Depth 8: no stall, T0 = 12 + 0 + 1 = 13. LAYER 1: n_spk = 8, A = 1 + 8 + 1 = 10.
-// Total (depth 4) = 1 + 1 + 2 + (1 + 14) + (1 + 10) + 1 + 1 = 32.
+// A = 3. FIFO depth 4: chunk 0 writes in cycle 3 (occ 4); chunk 1: occ 4−3 = 1, 1+4 > 4 →
+// 1 stall (fifo_full), writes in cycle 7 (occ 4, popped 8..11, the last leaves the link in
+// cycle 12); chunks 2 and 3 end in cycle 13: T0 = 13, no drain. Depth 8: no stall, chunk 1
+// writes in cycle 6 (occ 5, popped 7..11, out in 12), the chunks end in 12: T0 = 12.
+// LAYER 1: n_spk = 8, A = 1 + 8 + 1 = 10.
+// Total (depth 4) = 1 + 1 + 2 + (1 + 13) + (1 + 10) + 1 + 1 = 31.
 TEST(SystemcCycles, FullFifoBackPressures) {
   const auto p = hand_program(16, 8);
   for (bool skip : {true, false}) {
     const auto r4 = run_sc(p, tiny_arch(2, 4), one_sample(), skip);
     EXPECT_EQ(r4.counters.spikes, 8u);
-    EXPECT_EQ(r4.counters.cycles, 32u) << "skip=" << skip;
+    EXPECT_EQ(r4.counters.cycles, 31u) << "skip=" << skip;
     EXPECT_EQ(r4.counters.stalls.at("fifo_full"), 1u);
     const auto r8 = run_sc(p, tiny_arch(2, 8), one_sample(), skip);
-    EXPECT_EQ(r8.counters.cycles, 31u);
+    EXPECT_EQ(r8.counters.cycles, 30u);
     EXPECT_EQ(r8.counters.stalls.at("fifo_full"), 0u);
     EXPECT_EQ(r4.raw, r8.raw);  // back-pressure changes time, never values
   }
@@ -146,17 +148,23 @@ TEST(SystemcCycles, FullFifoBackPressures) {
 
 TEST(SystemcCycles, CoreStepRecurrence) {
   sc::Timing tm;
-  tm.lanes = 4, tm.fifo_depth = 4, tm.wf = 1, tm.vm = 1, tm.hop = 1;
-  const auto s = sc::core_step(1, {4, 4, 0, 0}, tm);
-  EXPECT_EQ(s.T, 14u);
+  tm.lanes = 4, tm.fifo_depth = 4, tm.wf = 1, tm.vm = 1;
+  // A = 3 per chunk. Chunk 0 pushes 4 in cycle 3 (pops 4..7); chunk 1 finds 1 left, waits a
+  // cycle (fifo_full), pushes in cycle 7 (pops 8..11); chunks 2 and 3 end in cycle 13. The last
+  // spike leaves the router (H = 1) in cycle 12, before the last chunk ends: no drain.
+  const auto s = sc::core_step(1, {4, 4, 0, 0}, tm, 1);
+  EXPECT_EQ(s.T, 13u);
   EXPECT_EQ(s.fifo_full, 1u);
-  EXPECT_EQ(s.spike_drain, 1u);
-  // Router-bound: 3 full chunks, the stalls do not change the total (the router never idles).
-  EXPECT_EQ(sc::core_step(1, {4, 4, 4}, tm).T, 16u);
-  EXPECT_EQ(sc::core_step(1, {4, 4, 4}, tm).fifo_full, 2u);
+  EXPECT_EQ(s.spike_drain, 0u);
+  // With H = 3 the last spike leaves in cycle 14: one drain cycle.
+  EXPECT_EQ(sc::core_step(1, {4, 4, 0, 0}, tm, 3).spike_drain, 1u);
+  // Router-bound: 3 full chunks, the stalls do not change the total (the router never idles):
+  // the last push is in cycle 11 with 4 left, popped 12..15, out of the link in cycle 16.
+  EXPECT_EQ(sc::core_step(1, {4, 4, 4}, tm, 1).T, 16u);
+  EXPECT_EQ(sc::core_step(1, {4, 4, 4}, tm, 1).fifo_full, 2u);
   // No spikes: the v1 formula chunks · (1 + n_spk·wf + vm).
   tm.wf = 3, tm.vm = 2;
-  const auto q = sc::core_step(5, {0, 0}, tm);
+  const auto q = sc::core_step(5, {0, 0}, tm, 1);
   EXPECT_EQ(q.T, 2u * (1 + 5 * 3 + 2));
   EXPECT_EQ(q.weight_fetch, 2u * 5 * 2);
   EXPECT_EQ(q.bank_conflict, 2u);
@@ -175,7 +183,13 @@ TEST(SystemcCycles, Mapping) {
   const sc::Timing t = sc::make_timing(d);
   EXPECT_EQ(t.wf, 1u);   // 16 lanes · 16 bit / (128 · 2)
   EXPECT_EQ(t.vm, 1u);
-  EXPECT_EQ(t.hop, 3u);  // ring of 4
+  EXPECT_EQ(t.hop(0), 3u);  // ring of 4
+  EXPECT_EQ(t.hop(3), 3u);
+  arch::ArchSpec mesh = d;
+  mesh.cores = 3, mesh.router.topology = arch::Topology::MESH;  // 2x2 mesh, (1,1) empty
+  const sc::Timing tmesh = sc::make_timing(mesh);
+  EXPECT_EQ(tmesh.hop(0), 1u);  // (0,0): both others one hop away
+  EXPECT_EQ(tmesh.hop(1), 2u);  // (1,0) to (0,1)
 }
 
 TEST(SystemcBackend, RejectsMismatchedArch) {
