@@ -11,22 +11,16 @@ module snpu_ac_lane (
   output logic signed [31:0] psum_o
 );
 
-  logic signed [31:0] psum_d, psum_q;
+  logic signed [31:0] psum_q;
 
-  always_comb begin
-    psum_d = psum_q;
-    if (clear_i) begin
-      psum_d = '0;
-    end else if (add_i) begin
-      psum_d = neg_i ? psum_q - 32'(weight_i) : psum_q + 32'(weight_i);
-    end
-  end
-
+  // The register changes only on a clear or an add (most cycles it holds).
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
       psum_q <= '0;
-    end else begin
-      psum_q <= psum_d;
+    end else if (clear_i) begin
+      psum_q <= '0;
+    end else if (add_i) begin
+      psum_q <= neg_i ? psum_q - 32'(weight_i) : psum_q + 32'(weight_i);
     end
   end
 

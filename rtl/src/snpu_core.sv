@@ -115,6 +115,7 @@ module snpu_core #(
   logic [15:0] sc_idx, sc_cur_pos;
 
   snpu_spike_scan #(.Sw (Sw)) u_scan (
+    .en_i        (st_q == CsChunk || (st_q == CsSpk && hi_q == 16'd0)),
     .n_src_i     (n_src_i),
     .begin_i     (src_begin_i),
     .n_i         (src_n_i),
@@ -176,10 +177,22 @@ module snpu_core #(
   assign vaddr = VAw'(vbase_i + 32'(p_i) * 32'(chunks0_i) + 32'(k_q));
   assign last_chunk = (32'(k_q) + 32'd1) * 32'(lanes_i) >= 32'(m_i);
 
+  // The chunk's valid lanes: the first min(lanes, m - k*lanes).
   always_comb begin
-    for (int n = 0; n < NLanes; n++) begin
-      valid[n] = 32'(n) < 32'(lanes_i) && 32'(k_q) * 32'(lanes_i) + 32'(n) < 32'(m_i);
-      push_idx[n] = 16'(32'(base_i) + 32'(kd) * 32'(lanes_i) + 32'(n));
+    logic [31:0] first, nv;
+    first = 32'(k_q) * 32'(lanes_i);
+    nv    = 32'(m_i) > first ? 32'(m_i) - first : 32'd0;
+    if (nv > 32'(lanes_i)) nv = 32'(lanes_i);
+    valid = NLanes'((65'd1 << nv) - 65'd1);
+  end
+
+  // The neuron indices of the lanes whose spikes are offered to the FIFO (only then).
+  always_comb begin
+    logic [15:0] first;
+    first = 16'(32'(base_i) + 32'(kd) * 32'(lanes_i));
+    push_idx = '0;
+    if (push_fire != '0) begin
+      for (int n = 0; n < NLanes; n++) push_idx[n] = first + 16'(n);
     end
   end
 
@@ -418,7 +431,7 @@ module snpu_core #(
   assign v_use = vports_i >= 2'd2 ? v_row : v_cap_q;
 
   always_comb begin
-    for (int n = 0; n < NLanes; n++) host_mask[n] = host_lane_i == 6'(n);
+    host_mask = NLanes'(64'd1 << host_lane_i);
   end
 
   snpu_sram #(.Width(16), .Depth(WDepth), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0),

@@ -272,12 +272,13 @@ module snpu_ctrl #(
   // Encoder group.
   logic [ELanes-1:0] enc_valid;
   logic              enc_last;
+  // Read only while encoding (every use is in StEnc).
   always_comb begin
     for (int e = 0; e < ELanes; e++) begin
-      enc_valid[e] = 32'(e) < 32'(elanes) && 32'(i0_q) + 32'(e) < 32'(n_in);
+      enc_valid[e] = st_q == StEnc && 32'(e) < 32'(elanes) && 32'(i0_q) + 32'(e) < 32'(n_in);
       enc_rate_o[e] = '0;
       enc_acc_o[e]  = '0;
-      if (32'(i0_q) + 32'(e) < MaxIn) begin
+      if (enc_valid[e] && 32'(i0_q) + 32'(e) < MaxIn) begin
         enc_rate_o[e] = rate_q[32'(p_q) * MaxIn + 32'(i0_q) + 32'(e)];
         if (encacc_valid_q[32'(p_q) * MaxIn + 32'(i0_q) + 32'(e)]) begin
           enc_acc_o[e] = encacc_q[32'(p_q) * MaxIn + 32'(i0_q) + 32'(e)];
@@ -586,7 +587,7 @@ module snpu_ctrl #(
   assign ets_ray_start_o = ek_q == 16'd0;
   assign ets_tau_o       = tau;
   assign ets_core_o      = ec_q;
-  assign ets_lane_o      = el_q;
+  assign ets_lane_o      = st_q == StEts ? el_q : 6'h3f;  // no lane: the vmem ports idle
   assign host_vaddr_o    = VAw'(host_raddr_i[19:0]);
 
   always_comb begin

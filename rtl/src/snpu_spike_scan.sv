@@ -5,6 +5,7 @@
 module snpu_spike_scan #(
   parameter int Sw = 64  // width of a source vector
 ) (
+  input  logic              en_i,     // the sequencer needs the next spike this cycle
   input  logic [2:0]        n_src_i,
   input  logic [3:0][15:0]  begin_i,
   input  logic [3:0][15:0]  n_i,
@@ -31,11 +32,12 @@ module snpu_spike_scan #(
 
   logic [Sw-1:0] vec [4];
   logic [Sw-1:0] neg [4];
-  logic          hit [4];
-  logic [15:0]   idx [4];
-  logic [31:0]   lo, hi;
-  logic [SW-1:0] m;
+  logic [31:0]   lo, hi, lw, hw;
+  logic [SW-1:0] v;
+  logic [63:0]   word;
 
+  // Only in the cycles whose result is used (en_i): segment by segment, word by word, the
+  // range mask of one 64-bit word at a time, and no work after the first hit.
   always_comb begin
     vec[0] = vec0_i;
     vec[1] = vec1_i;
@@ -49,31 +51,30 @@ module snpu_spike_scan #(
     found_seg_o = '0;
     found_idx_o = '0;
     found_neg_o = 1'b0;
-    lo = '0;
-    hi = '0;
-    m  = '0;
-    for (int s = 0; s < 4; s++) begin
-      hit[s] = 1'b0;
-      idx[s] = '0;
-      lo = (2'(s) == cur_seg_i) ? 32'(cur_pos_i) : 32'(begin_i[s]);
-      hi = 32'(begin_i[s]) + 32'(n_i[s]);
-      // The segment's spikes in [lo, hi), then the lowest one, word by word.
-      m = SW'(vec[s]) & ({SW{1'b1}} << lo) & ~({SW{1'b1}} << hi);
-      if (3'(s) < n_src_i && 2'(s) >= cur_seg_i) begin
-        for (int w = SW / 64 - 1; w >= 0; w--) begin
-          if (m[w*64 +: 64] != 64'd0) begin
-            hit[s] = 1'b1;
-            idx[s] = 16'(32'(w) * 64 + 32'(ffs64(m[w*64 +: 64])));
+    {lo, hi, lw, hw} = '0;
+    {v, word} = '0;
+    if (en_i) begin
+      for (int s = 0; s < 4; s++) begin
+        if (!found_o && 3'(s) < n_src_i && 2'(s) >= cur_seg_i) begin
+          lo = (2'(s) == cur_seg_i) ? 32'(cur_pos_i) : 32'(begin_i[s]);
+          hi = 32'(begin_i[s]) + 32'(n_i[s]);
+          v  = SW'(vec[s]);
+          for (int w = 0; w < SW / 64; w++) begin
+            if (!found_o && hi > 32'(w * 64) && lo < 32'(w * 64 + 64)) begin
+              // The segment's spikes in [lo, hi) within this word, then the lowest one.
+              lw   = lo > 32'(w * 64) ? lo - 32'(w * 64) : 32'd0;
+              hw   = hi - 32'(w * 64);
+              word = v[w*64 +: 64] & (64'hFFFF_FFFF_FFFF_FFFF << lw);
+              if (hw < 32'd64) word = word & ((64'd1 << hw) - 64'd1);
+              if (word != 64'd0) begin
+                found_o     = 1'b1;
+                found_seg_o = 2'(s);
+                found_idx_o = 16'(32'(w) * 64 + 32'(ffs64(word)));
+                found_neg_o = neg[s][Swb'(found_idx_o)];
+              end
+            end
           end
         end
-      end
-    end
-    for (int s = 3; s >= 0; s--) begin
-      if (hit[s]) begin
-        found_o     = 1'b1;
-        found_seg_o = 2'(s);
-        found_idx_o = idx[s];
-        found_neg_o = neg[s][Swb'(idx[s])];
       end
     end
   end

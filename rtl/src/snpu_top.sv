@@ -304,7 +304,7 @@ module snpu_top #(
       .ets_lane_i        (ets_lane),
       .ets_state_o       (core_ets_state[c*NEts*48 +: NEts*48]),
       .host_vaddr_i      (host_vaddr),
-      .host_rlane_i      (host_raddr_i[25:20]),
+      .host_rlane_i      (host_rsel_i == RdState ? host_raddr_i[25:20] : 6'h3f),
       .host_state_o      (core_host_state[c*48 +: 48]),
       .host_we_i         (host_core),
       .host_sel_i        (2'(host_sel_i - SpWeight)),

@@ -286,6 +286,7 @@ struct RtlBackend::Impl {
       write(SpSample, p, uint64_t{b.sample_id[p]} | uint64_t{b.delta[p]} << 32);
       dma_words += 2;
     }
+    top->host_rsel_i = RdStatus;  // no state read while running: the vmem host port idles
     top->start_i = 1;
     tick();
     top->start_i = 0;
