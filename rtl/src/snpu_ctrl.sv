@@ -250,24 +250,43 @@ module snpu_ctrl #(
     end
   end
 
-  // First active sample at or after `from` (the packet order of docs/isa.md): the mask of
-  // candidates [from, np), then a find-first-set word by word (snpu_pkg::ffs64).
+  // First active sample at or after `from` (the packet order of docs/isa.md): word by word,
+  // the candidates [from, np) of one 64-bit word, then its find-first-set (snpu_pkg::ffs64);
+  // no work after the first hit.
   localparam int AW = ((MaxP + 63) / 64) * 64;
   function automatic logic [Pw:0] next_active(input logic [MaxP-1:0] act, input logic [15:0] np,
                                                input logic [Pw:0] from);
-    logic [AW-1:0] m;
+    logic [AW-1:0] a;
     logic [Pw:0]   r;
-    m = AW'(act) & ({AW{1'b1}} << from) & ~({AW{1'b1}} << np);
+    logic [63:0]   wd;
+    logic [31:0]   lw, hw;
+    logic          found;
+    a = AW'(act);
     r = (Pw + 1)'(MaxP);  // none
-    for (int w = AW / 64 - 1; w >= 0; w--) begin
-      if (m[w*64 +: 64] != 64'd0) r = (Pw + 1)'(32'(w) * 64 + 32'(ffs64(m[w*64 +: 64])));
+    found = 1'b0;
+    for (int w = 0; w < AW / 64; w++) begin
+      if (!found && 32'(np) > 32'(w * 64) && 32'(from) < 32'(w * 64 + 64)) begin
+        lw = 32'(from) > 32'(w * 64) ? 32'(from) - 32'(w * 64) : 32'd0;
+        hw = 32'(np) - 32'(w * 64);
+        wd = a[w*64 +: 64] & (64'hFFFF_FFFF_FFFF_FFFF << lw);
+        if (hw < 32'd64) wd = wd & ((64'd1 << hw) - 64'd1);
+        if (wd != 64'd0) begin
+          found = 1'b1;
+          r = (Pw + 1)'(32'(w) * 64 + 32'(ffs64(wd)));
+        end
+      end
     end
     return r;
   endfunction
 
+  // Searched only in the states that use them (an issue; the end of a sample's ENC or step).
   logic [Pw:0] first_act, next_act;
-  assign first_act = next_active(active_q, n_p, '0);
-  assign next_act  = next_active(active_q, n_p, (Pw + 1)'(p_q) + 1'b1);
+  always_comb begin
+    first_act = (Pw + 1)'(MaxP);
+    next_act  = (Pw + 1)'(MaxP);
+    if (st_q == StIssue) first_act = next_active(active_q, n_p, '0);
+    if (st_q == StEnc || st_q == StStep) next_act = next_active(active_q, n_p, (Pw + 1)'(p_q) + 1'b1);
+  end
 
   // Encoder group.
   logic [ELanes-1:0] enc_valid;
