@@ -67,9 +67,12 @@ module snpu_ctrl #(
   output logic                              core_is_out_o,
   output logic [5:0]                        core_vmem_bits_o,
   output logic [5:0]                        core_thr_exp_o,
-  output logic [7:0]                        core_wf_o,
-  output logic [7:0]                        core_vm_o,
-  output logic [7:0]                        core_hop_o,
+  output logic [5:0]                        core_wbits_o,      // weight width in the macro
+  output logic [15:0]                       core_wbeat_bits_o, // one word of every bank
+  output logic [1:0]                        core_vports_o,
+  output logic [1:0]                        rt_topo_o,         // router straps
+  output logic [3:0]                        rt_hop_regs_o,
+  output logic [6:0]                        rt_cores_o,
   output logic [15:0]                       core_depth_o,
   output logic [2:0]                        core_n_src_o,
   output logic [3:0][15:0]                  core_src_begin_o,
@@ -109,7 +112,7 @@ module snpu_ctrl #(
   // ---------------------------------------------------------------- host-written memories
   logic [31:0] code_q  [MaxCode];
   logic [31:0] desc_q  [MaxL * LdFields];
-  logic [63:0] cfg_q   [CfgNum];
+  logic [63:0] cfg_q   [32];
   logic [31:0] rate_q  [MaxP * MaxIn];
   logic [31:0] sid_q   [MaxP];
   logic [15:0] delta_q [MaxP];
@@ -119,7 +122,7 @@ module snpu_ctrl #(
       unique case (host_sel_i)
         SpCode:   code_q[host_addr_i[Cw-1:0]] <= host_data_i[31:0];
         SpLayer:  desc_q[host_addr_i[$clog2(MaxL * LdFields)-1:0]] <= host_data_i[31:0];
-        SpCfg:    cfg_q[host_addr_i[3:0]] <= host_data_i;
+        SpCfg:    cfg_q[host_addr_i[4:0]] <= host_data_i;
         SpRate:   rate_q[host_addr_i[$clog2(MaxP * MaxIn)-1:0]] <= host_data_i[31:0];
         SpSample: begin
           sid_q[host_addr_i[Pw-1:0]]   <= host_data_i[31:0];
@@ -138,7 +141,8 @@ module snpu_ctrl #(
   logic [5:0]  vbits;
   logic [15:0] n_rays, spr, n_p;
   logic [6:0]  cores, lanes, elanes, etslanes;
-  logic [7:0]  wf, vm, hop;
+  logic [5:0]  wbits;
+  logic [15:0] wwidth, wbanks;
   logic [15:0] depth;
 
   assign seed     = cfg_q[CfgSeed][31:0];
@@ -152,10 +156,10 @@ module snpu_ctrl #(
   assign cores    = cfg_q[CfgCores][6:0];
   assign lanes    = cfg_q[CfgLanes][6:0];
   assign elanes   = cfg_q[CfgEncLanes][6:0];
-  assign wf       = cfg_q[CfgWf][7:0];
-  assign vm       = cfg_q[CfgVm][7:0];
+  assign wbits    = cfg_q[CfgWBits][5:0];
+  assign wwidth   = cfg_q[CfgWWidth][15:0];
+  assign wbanks   = cfg_q[CfgWBanks][15:0];
   assign depth    = cfg_q[CfgDepth][15:0];
-  assign hop      = cfg_q[CfgHop][7:0];
   assign etslanes = cfg_q[CfgEtsLanes][6:0];
 
   // ---------------------------------------------------------------- architectural state
@@ -218,9 +222,12 @@ module snpu_ctrl #(
   assign core_is_out_o    = l_is_out;
   assign core_vmem_bits_o = vbits;
   assign core_thr_exp_o   = 6'(ld(lay_sel, LdThr));
-  assign core_wf_o        = wf;
-  assign core_vm_o        = vm;
-  assign core_hop_o       = hop;
+  assign core_wbits_o      = wbits;
+  assign core_wbeat_bits_o = 16'(32'(wwidth) * 32'(wbanks));
+  assign core_vports_o     = cfg_q[CfgVPorts][1:0];
+  assign rt_topo_o         = cfg_q[CfgTopo][1:0];
+  assign rt_hop_regs_o     = cfg_q[CfgHopRegs][3:0];
+  assign rt_cores_o        = cores;
   assign core_depth_o     = depth;
   assign core_n_src_o     = 3'(ld(lay_sel, LdNsrc));
 
@@ -243,34 +250,54 @@ module snpu_ctrl #(
     end
   end
 
-  // First active sample at or after `from` (the packet order of docs/isa.md): the mask of
-  // candidates [from, np), then a find-first-set word by word (snpu_pkg::ffs64).
+  // First active sample at or after `from` (the packet order of docs/isa.md): word by word,
+  // the candidates [from, np) of one 64-bit word, then its find-first-set (snpu_pkg::ffs64);
+  // no work after the first hit.
   localparam int AW = ((MaxP + 63) / 64) * 64;
   function automatic logic [Pw:0] next_active(input logic [MaxP-1:0] act, input logic [15:0] np,
                                                input logic [Pw:0] from);
-    logic [AW-1:0] m;
+    logic [AW-1:0] a;
     logic [Pw:0]   r;
-    m = AW'(act) & ({AW{1'b1}} << from) & ~({AW{1'b1}} << np);
+    logic [63:0]   wd;
+    logic [31:0]   lw, hw;
+    logic          found;
+    a = AW'(act);
     r = (Pw + 1)'(MaxP);  // none
-    for (int w = AW / 64 - 1; w >= 0; w--) begin
-      if (m[w*64 +: 64] != 64'd0) r = (Pw + 1)'(32'(w) * 64 + 32'(ffs64(m[w*64 +: 64])));
+    found = 1'b0;
+    for (int w = 0; w < AW / 64; w++) begin
+      if (!found && 32'(np) > 32'(w * 64) && 32'(from) < 32'(w * 64 + 64)) begin
+        lw = 32'(from) > 32'(w * 64) ? 32'(from) - 32'(w * 64) : 32'd0;
+        hw = 32'(np) - 32'(w * 64);
+        wd = a[w*64 +: 64] & (64'hFFFF_FFFF_FFFF_FFFF << lw);
+        if (hw < 32'd64) wd = wd & ((64'd1 << hw) - 64'd1);
+        if (wd != 64'd0) begin
+          found = 1'b1;
+          r = (Pw + 1)'(32'(w) * 64 + 32'(ffs64(wd)));
+        end
+      end
     end
     return r;
   endfunction
 
+  // Searched only in the states that use them (an issue; the end of a sample's ENC or step).
   logic [Pw:0] first_act, next_act;
-  assign first_act = next_active(active_q, n_p, '0);
-  assign next_act  = next_active(active_q, n_p, (Pw + 1)'(p_q) + 1'b1);
+  always_comb begin
+    first_act = (Pw + 1)'(MaxP);
+    next_act  = (Pw + 1)'(MaxP);
+    if (st_q == StIssue) first_act = next_active(active_q, n_p, '0);
+    if (st_q == StEnc || st_q == StStep) next_act = next_active(active_q, n_p, (Pw + 1)'(p_q) + 1'b1);
+  end
 
   // Encoder group.
   logic [ELanes-1:0] enc_valid;
   logic              enc_last;
+  // Read only while encoding (every use is in StEnc).
   always_comb begin
     for (int e = 0; e < ELanes; e++) begin
-      enc_valid[e] = 32'(e) < 32'(elanes) && 32'(i0_q) + 32'(e) < 32'(n_in);
+      enc_valid[e] = st_q == StEnc && 32'(e) < 32'(elanes) && 32'(i0_q) + 32'(e) < 32'(n_in);
       enc_rate_o[e] = '0;
       enc_acc_o[e]  = '0;
-      if (32'(i0_q) + 32'(e) < MaxIn) begin
+      if (enc_valid[e] && 32'(i0_q) + 32'(e) < MaxIn) begin
         enc_rate_o[e] = rate_q[32'(p_q) * MaxIn + 32'(i0_q) + 32'(e)];
         if (encacc_valid_q[32'(p_q) * MaxIn + 32'(i0_q) + 32'(e)]) begin
           enc_acc_o[e] = encacc_q[32'(p_q) * MaxIn + 32'(i0_q) + 32'(e)];
@@ -579,7 +606,7 @@ module snpu_ctrl #(
   assign ets_ray_start_o = ek_q == 16'd0;
   assign ets_tau_o       = tau;
   assign ets_core_o      = ec_q;
-  assign ets_lane_o      = el_q;
+  assign ets_lane_o      = st_q == StEts ? el_q : 6'h3f;  // no lane: the vmem ports idle
   assign host_vaddr_o    = VAw'(host_raddr_i[19:0]);
 
   always_comb begin
