@@ -88,6 +88,7 @@ struct Flags {
   double tau = 9.210340371976184;
   bool no_custom_norm = false;
   bool bias_shift = false;
+  std::string input_layer = "spiking";
 };
 
 Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibrate λ, normalise, write the SNN file)",
@@ -116,6 +117,11 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                              "scale inserted γ(x)/γ(d) as the previous layer (Fig. 11 ablation)");
                 sub.add_flag("--bias-shift", f->bias_shift,
                              "add V_th/(2T) to every IF bias: spike counts round instead of floor (not in the paper)");
+                sub.add_option("--input-layer", f->input_layer,
+                               "spiking (paper: the encoder codes γ(x), γ(d)) or direct: the first layer runs on the "
+                               "host as MACs on the analog γ(x) and the encoder codes its current (issue 13)")
+                    ->check(CLI::IsMember({"spiking", "direct"}))
+                    ->capture_default_str();
                 sub.add_option("--calib-rays", f->rays, "random training rays for calibration")->capture_default_str();
                 sub.add_option("--calib-samples", f->max_samples, "at most this many samples per network")
                     ->capture_default_str();
@@ -136,8 +142,10 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                   spec.tau = F.tau;
                   spec.custom_norm = !F.no_custom_norm;
                   spec.bias_shift = F.bias_shift;
+                  spec.direct_input = F.input_layer == "direct";
                   ir::SnnModel snn;
                   if (!F.onnx.empty()) {
+                    if (spec.direct_input) fail("convert: --input-layer direct needs --model (not --onnx)");
                     const auto m = onnx_settings(F.model, F.pe, F.near, F.far, F.n_coarse, F.black_bkgd);
                     snn = convert_onnx(F.onnx, m, F.data, F.downscale, F.rays, F.max_samples, F.calib_seed, spec);
                     if (!F.model.empty()) snn.meta["settings_model"] = F.model;

@@ -48,6 +48,9 @@ struct QNetwork {
   nlohmann::json groups = nlohmann::json::array();  // [{name, begin, n, lambda}]
   uint32_t sigma_layer = 0, sigma_neuron = 0, rgb_layer = 0, rgb_neuron = 0;
   std::vector<QLayer> layers;
+  // --input-layer direct (snn.hpp SnnNetwork::direct): the host's first layer, quantised like an
+  // IF layer (V_th = 2^F); n_out == 0: none. Not a layer descriptor: META nets[].direct.
+  QLayer direct;
   uint64_t tau = 0;                 // docs/isa.md: round(τ · T_temp · 2^F_σ · 2^12)
   std::vector<isa::Instr> code;     // filled by schedule
   uint64_t weight_bytes_core0 = 0;  // filled by map: the busiest core's need

@@ -50,6 +50,24 @@ void verify(const SnnNetwork& n, const std::string& where) {
   }
   if (next != n.n_inputs) fail("{}: input groups cover {} inputs (expected n_inputs = {})", where, next, n.n_inputs);
   if (n.layers.empty()) fail("{}: no layers", where);
+  if (n.has_direct()) {
+    const auto& D = n.direct;
+    const std::string at = fmt::format("{}: direct input layer '{}'", where, D.name);
+    if (D.kind != SnnLayerKind::IF) fail("{}: kind {} (expected IF)", at, kind_name(D.kind));
+    if (n.n_raw_inputs() <= 0) fail("{}: n_out {} leaves no raw inputs of n_inputs = {}", at, D.n_out, n.n_inputs);
+    if (D.src.empty()) fail("{}: no source segments", at);
+    for (size_t s = 0; s < D.src.size(); ++s) {
+      const auto& S = D.src[s];
+      if (S.src != SegSource::INPUT || S.n <= 0 || S.begin < 0 || S.begin + S.n > n.n_raw_inputs())
+        fail("{}: segment {}: expected raw inputs inside [0, {}), got {} [{}, {})", at, s, n.n_raw_inputs(),
+             src_name(S.src), S.begin, S.begin + S.n);
+    }
+    if (D.W.rows() != D.fan_in() || D.W.cols() != D.n_out || D.b.size() != D.n_out)
+      fail("{}: W is {}x{}, b has {} (expected {}x{}, {})", at, D.W.rows(), D.W.cols(), D.b.size(), D.fan_in(), D.n_out,
+           D.n_out);
+    if (!D.W.allFinite() || !D.b.allFinite()) fail("{}: a non-finite weight or bias", at);
+    if (!finite_positive(D.lambda)) fail("{}: lambda = {} (expected finite and > 0)", at, D.lambda);
+  }
   for (size_t l = 0; l < n.layers.size(); ++l) {
     const auto& L = n.layers[l];
     const std::string at = fmt::format("{}: layer {} '{}'", where, l, L.name);
@@ -98,19 +116,22 @@ void verify(const SnnNetwork& n, const std::string& where) {
 
 namespace {
 
+nlohmann::json layer_json(const SnnLayer& L) {
+  nlohmann::json lj{{"name", L.name}, {"kind", kind_name(L.kind)}, {"n_out", L.n_out}, {"lambda", L.lambda}};
+  lj["src"] = nlohmann::json::array();
+  for (const auto& s : L.src)
+    lj["src"].push_back({{"src", src_name(s.src)}, {"layer", s.layer}, {"begin", s.begin}, {"n", s.n}, {"rule", s.rule}});
+  return lj;
+}
+
 nlohmann::json net_json(const SnnNetwork& n) {
   nlohmann::json j;
   j["n_inputs"] = n.n_inputs;
   j["groups"] = nlohmann::json::array();
   for (const auto& g : n.groups) j["groups"].push_back({{"name", g.name}, {"begin", g.begin}, {"n", g.n}, {"lambda", g.lambda}});
   j["layers"] = nlohmann::json::array();
-  for (const auto& L : n.layers) {
-    nlohmann::json lj{{"name", L.name}, {"kind", kind_name(L.kind)}, {"n_out", L.n_out}, {"lambda", L.lambda}};
-    lj["src"] = nlohmann::json::array();
-    for (const auto& s : L.src)
-      lj["src"].push_back({{"src", src_name(s.src)}, {"layer", s.layer}, {"begin", s.begin}, {"n", s.n}, {"rule", s.rule}});
-    j["layers"].push_back(lj);
-  }
+  for (const auto& L : n.layers) j["layers"].push_back(layer_json(L));
+  if (n.has_direct()) j["direct"] = layer_json(n.direct);
   j["out"] = {{"sigma_layer", n.out.sigma_layer},
               {"sigma_neuron", n.out.sigma_neuron},
               {"rgb_layer", n.out.rgb_layer},
@@ -148,6 +169,53 @@ const nlohmann::json& get_arr(const nlohmann::json& j, const char* key, const st
   return v;
 }
 
+SnnLayer layer_from_json(const nlohmann::json& lj, const safetensors::File& f, const std::string& la,
+                         const std::string& wn, const std::string& bn, const std::string& path,
+                         std::set<std::string>& used) {
+  SnnLayer L;
+  L.name = get_str(lj, "name", la);
+  const auto kind = get_str(lj, "kind", la);
+  if (kind == "IF") L.kind = SnnLayerKind::IF;
+  else if (kind == "OUT") L.kind = SnnLayerKind::OUT;
+  else fail("{}: field 'kind' = '{}' (expected IF or OUT)", la, kind);
+  L.n_out = get_int(lj, "n_out", la);
+  L.lambda = get_num(lj, "lambda", la);
+  const auto& src = get_arr(lj, "src", la);
+  for (size_t s = 0; s < src.size(); ++s) {
+    const std::string sa = fmt::format("{}.src[{}]", la, s);
+    SnnSegment S;
+    const auto kind_s = get_str(src[s], "src", sa);
+    if (kind_s == "input") S.src = SegSource::INPUT;
+    else if (kind_s == "layer") S.src = SegSource::LAYER;
+    else fail("{}: field 'src' = '{}' (expected input or layer)", sa, kind_s);
+    S.layer = get_int(src[s], "layer", sa);
+    S.begin = get_int(src[s], "begin", sa);
+    S.n = get_int(src[s], "n", sa);
+    S.rule = get_str(src[s], "rule", sa);
+    L.src.push_back(S);
+  }
+  if (L.n_out <= 0) fail("{}: n_out = {} (expected > 0)", la, L.n_out);
+  const auto& W = f.at(wn, path);
+  const auto& b = f.at(bn, path);
+  used.insert(wn);
+  used.insert(bn);
+  const int fi = L.fan_in();
+  if (W.shape != std::vector<int64_t>{fi, L.n_out})
+    fail("{}: tensor {}: shape [{}] (expected [{}, {}] = fan_in x n_out)", path, wn, fmt::join(W.shape, ", "), fi,
+         L.n_out);
+  if (b.shape != std::vector<int64_t>{L.n_out})
+    fail("{}: tensor {}: shape [{}] (expected [{}])", path, bn, fmt::join(b.shape, ", "), L.n_out);
+  const auto wv = W.as_f64(path + ": " + wn);
+  const auto bv = b.as_f64(path + ": " + bn);
+  for (size_t i = 0; i < wv.size(); ++i)
+    if (!std::isfinite(wv[i])) fail("{}: tensor {}: element {} is not finite", path, wn, i);
+  for (size_t i = 0; i < bv.size(); ++i)
+    if (!std::isfinite(bv[i])) fail("{}: tensor {}: element {} is not finite", path, bn, i);
+  L.W = Eigen::Map<const MatrixXd>(wv.data(), fi, L.n_out);
+  L.b = Eigen::Map<const Eigen::VectorXd>(bv.data(), L.n_out);
+  return L;
+}
+
 SnnNetwork net_from_json(const nlohmann::json& j, const safetensors::File& f, size_t k, const std::string& path,
                          std::set<std::string>& used) {
   const std::string at = fmt::format("{}: metadata nets[{}]", path, k);
@@ -160,53 +228,12 @@ SnnNetwork net_from_json(const nlohmann::json& j, const safetensors::File& f, si
                         get_num(groups[g], "lambda", ga)});
   }
   const auto& layers = get_arr(j, "layers", at);
-  for (size_t l = 0; l < layers.size(); ++l) {
-    const auto& lj = layers[l];
-    const std::string la = fmt::format("{}.layers[{}]", at, l);
-    SnnLayer L;
-    L.name = get_str(lj, "name", la);
-    const auto kind = get_str(lj, "kind", la);
-    if (kind == "IF") L.kind = SnnLayerKind::IF;
-    else if (kind == "OUT") L.kind = SnnLayerKind::OUT;
-    else fail("{}: field 'kind' = '{}' (expected IF or OUT)", la, kind);
-    L.n_out = get_int(lj, "n_out", la);
-    L.lambda = get_num(lj, "lambda", la);
-    const auto& src = get_arr(lj, "src", la);
-    for (size_t s = 0; s < src.size(); ++s) {
-      const std::string sa = fmt::format("{}.src[{}]", la, s);
-      SnnSegment S;
-      const auto kind_s = get_str(src[s], "src", sa);
-      if (kind_s == "input") S.src = SegSource::INPUT;
-      else if (kind_s == "layer") S.src = SegSource::LAYER;
-      else fail("{}: field 'src' = '{}' (expected input or layer)", sa, kind_s);
-      S.layer = get_int(src[s], "layer", sa);
-      S.begin = get_int(src[s], "begin", sa);
-      S.n = get_int(src[s], "n", sa);
-      S.rule = get_str(src[s], "rule", sa);
-      L.src.push_back(S);
-    }
-    if (L.n_out <= 0) fail("{}: n_out = {} (expected > 0)", la, L.n_out);
-    const auto wn = tensor_name(k, l, "W"), bn = tensor_name(k, l, "b");
-    const auto& W = f.at(wn, path);
-    const auto& b = f.at(bn, path);
-    used.insert(wn);
-    used.insert(bn);
-    const int fi = L.fan_in();
-    if (W.shape != std::vector<int64_t>{fi, L.n_out})
-      fail("{}: tensor {}: shape [{}] (expected [{}, {}] = fan_in x n_out)", path, wn, fmt::join(W.shape, ", "), fi,
-           L.n_out);
-    if (b.shape != std::vector<int64_t>{L.n_out})
-      fail("{}: tensor {}: shape [{}] (expected [{}])", path, bn, fmt::join(b.shape, ", "), L.n_out);
-    const auto wv = W.as_f64(path + ": " + wn);
-    const auto bv = b.as_f64(path + ": " + bn);
-    for (size_t i = 0; i < wv.size(); ++i)
-      if (!std::isfinite(wv[i])) fail("{}: tensor {}: element {} is not finite", path, wn, i);
-    for (size_t i = 0; i < bv.size(); ++i)
-      if (!std::isfinite(bv[i])) fail("{}: tensor {}: element {} is not finite", path, bn, i);
-    L.W = Eigen::Map<const MatrixXd>(wv.data(), fi, L.n_out);
-    L.b = Eigen::Map<const Eigen::VectorXd>(bv.data(), L.n_out);
-    n.layers.push_back(std::move(L));
-  }
+  for (size_t l = 0; l < layers.size(); ++l)
+    n.layers.push_back(layer_from_json(layers[l], f, fmt::format("{}.layers[{}]", at, l), tensor_name(k, l, "W"),
+                                       tensor_name(k, l, "b"), path, used));
+  if (j.contains("direct"))
+    n.direct = layer_from_json(j["direct"], f, at + ".direct", fmt::format("net{}.direct.W", k),
+                               fmt::format("net{}.direct.b", k), path, used);
   const auto& o = field(j, "out", at);
   const std::string oa = at + ".out";
   n.out.sigma_layer = get_int(o, "sigma_layer", oa);
@@ -250,6 +277,13 @@ void save_snn(const std::string& path, const SnnModel& m) {
       std::vector<double> b(L.b.data(), L.b.data() + L.b.size());
       f.tensors[tensor_name(k, l, "W")] = safetensors::Tensor::from_f64({L.W.rows(), L.W.cols()}, w);
       f.tensors[tensor_name(k, l, "b")] = safetensors::Tensor::from_f64({L.b.size()}, b);
+    }
+    if (n.has_direct()) {
+      const auto& D = n.direct;
+      std::vector<double> w(D.W.data(), D.W.data() + D.W.size());
+      std::vector<double> b(D.b.data(), D.b.data() + D.b.size());
+      f.tensors[fmt::format("net{}.direct.W", k)] = safetensors::Tensor::from_f64({D.W.rows(), D.W.cols()}, w);
+      f.tensors[fmt::format("net{}.direct.b", k)] = safetensors::Tensor::from_f64({D.b.size()}, b);
     }
   }
   f.metadata["format"] = kFormat;

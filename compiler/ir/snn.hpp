@@ -47,10 +47,18 @@ struct OutputMap {
 };
 
 struct SnnNetwork {
-  int n_inputs = 0;  // n_x + n_d
+  int n_inputs = 0;  // n_x + n_d, plus direct.n_out with a direct input layer
   std::vector<InputGroup> groups;
   std::vector<SnnLayer> layers;  // topological order
   OutputMap out;
+  // Issue 13, `convert --input-layer direct`: the first hidden layer, taken out of `layers`. The
+  // host computes its per-step current W·(x/λ_g) + b from the raw inputs [0, n_raw_inputs())
+  // as analog MACs, and the input encoder codes that current (clamped to [0, 1]) as the inputs
+  // [n_raw_inputs(), n_inputs): an IF neuron with constant input is the deterministic encoder.
+  // direct.n_out == 0: no direct layer (the paper's spiking input layer).
+  SnnLayer direct;
+  bool has_direct() const { return direct.n_out > 0; }
+  int n_raw_inputs() const { return n_inputs - direct.n_out; }
 };
 
 struct SnnModel {

@@ -163,4 +163,48 @@ std::vector<double> input_lambdas(const Program& p, size_t net) {
   return lam;
 }
 
+uint32_t DirectLayer::fan_in() const {
+  uint32_t f = 0;
+  for (const auto& r : src) f += r.second;
+  return f;
+}
+
+DirectLayer direct_layer(const Program& p, size_t net) {
+  if (net >= p.nets.size()) fail("program: no network {}", net);
+  DirectLayer d;
+  const auto& n = meta_net(p, net);
+  if (!n.contains("direct")) return d;
+  const std::string at = fmt::format("program META: field nets[{}].direct", net);
+  try {
+    const auto& j = n.at("direct");
+    d.n_out = j.at("n_out").get<uint32_t>();
+    d.F = j.at("F").get<uint32_t>();
+    for (const auto& r : j.at("src")) d.src.emplace_back(r.at(0).get<uint32_t>(), r.at(1).get<uint32_t>());
+    d.W = j.at("W").get<std::vector<int16_t>>();
+    d.b = j.at("b").get<std::vector<int32_t>>();
+  } catch (const nlohmann::json::exception& e) {
+    fail("{}: expected {{n_out, F, src: [[begin, n], ...], W: [int16], b: [int32]}}: {}", at, e.what());
+  }
+  const uint32_t n_in = p.nets[net].consts.n_inputs;
+  if (d.n_out == 0 || d.n_out >= n_in) fail("{}: n_out {} (expected 1..{} below CONSTS n_inputs)", at, d.n_out, n_in - 1);
+  if (d.F > 62) fail("{}: F {} (expected <= 62)", at, d.F);
+  for (const auto& [b0, k] : d.src)
+    if (k == 0 || uint64_t{b0} + k > n_in - d.n_out)
+      fail("{}: src [{}, {}) outside the raw inputs [0, {})", at, b0, uint64_t{b0} + k, n_in - d.n_out);
+  if (d.fan_in() > (1u << 15)) fail("{}: fan-in {} (expected <= 32768, so the int64 sum cannot overflow)", at, d.fan_in());
+  for (size_t o = 0; o < d.b.size(); ++o)
+    if (d.b[o] > (1 << 30) || d.b[o] < -(1 << 30)) fail("{}: b[{}] = {} (expected |b| <= 2^30)", at, o, d.b[o]);
+  if (d.W.size() != uint64_t{d.fan_in()} * d.n_out || d.b.size() != d.n_out)
+    fail("{}: W has {} and b {} entries (expected fan_in x n_out = {} and {})", at, d.W.size(), d.b.size(),
+         uint64_t{d.fan_in()} * d.n_out, d.n_out);
+  return d;
+}
+
+uint32_t raw_inputs(const Program& p, size_t net) {
+  if (net >= p.nets.size()) fail("program: no network {}", net);
+  const auto& n = meta_net(p, net);
+  if (!n.contains("direct")) return p.nets[net].consts.n_inputs;
+  return p.nets[net].consts.n_inputs - direct_layer(p, net).n_out;
+}
+
 }  // namespace spikenerf::isa

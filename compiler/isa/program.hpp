@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace spikenerf::isa {
@@ -85,6 +86,22 @@ struct OutputRef {
 OutputRef output_ref(const Program& p, size_t net);
 // λ of every input of network `net` (1 for an input in no group).
 std::vector<double> input_lambdas(const Program& p, size_t net);
+
+// META nets[net].direct (issue 13, --input-layer direct): the first hidden layer the host runs
+// as MACs. Its current, coded by the encoder, is inputs [raw, raw + n_out) of the network,
+// raw = CONSTS n_inputs − n_out. n_out == 0: the network has no direct layer.
+struct DirectLayer {
+  uint32_t n_out = 0;
+  uint32_t F = 0;                                  // weight and bias scale 2^F (V_th = 2^F)
+  std::vector<std::pair<uint32_t, uint32_t>> src;  // (begin, n) ranges of raw inputs, rows in order
+  std::vector<int16_t> W;                          // fan_in × n_out, row-major
+  std::vector<int32_t> b;
+  uint32_t fan_in() const;
+};
+// Parsed and checked (sizes, ranges, F ≤ 62); fails with one line naming the field.
+DirectLayer direct_layer(const Program& p, size_t net);
+// Inputs per sample the host supplies to network `net`: CONSTS n_inputs minus the direct layer's.
+uint32_t raw_inputs(const Program& p, size_t net);
 
 std::string to_string(Op op);
 

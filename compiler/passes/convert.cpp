@@ -79,6 +79,35 @@ void shift_biases(ir::SnnNetwork& n, int T) {
     if (L.kind == ir::SnnLayerKind::IF) L.b.array() += 0.5 / T;
 }
 
+void make_direct_input(ir::SnnNetwork& n) {
+  if (n.has_direct()) fail("convert: the network already has a direct input layer");
+  const ir::SnnLayer& L0 = n.layers.at(0);
+  if (L0.kind != ir::SnnLayerKind::IF) fail("convert: direct input layer: layer 0 '{}' is not an IF layer", L0.name);
+  for (const auto& s : L0.src)
+    if (s.src != ir::SegSource::INPUT)
+      fail("convert: direct input layer: layer 0 '{}' reads a layer (expected raw inputs only)", L0.name);
+  const int raw = n.n_inputs, h = L0.n_out;
+  n.direct = L0;
+  n.layers.erase(n.layers.begin());
+  // The first layer's spikes are now inputs [raw, raw + h), rates in threshold units (λ = 1).
+  for (auto& L : n.layers)
+    for (auto& s : L.src) {
+      if (s.src != ir::SegSource::LAYER) continue;
+      if (s.layer == 0) {
+        s.src = ir::SegSource::INPUT;
+        s.begin += raw;
+        s.layer = 0;
+      } else {
+        --s.layer;
+      }
+    }
+  n.groups.push_back({"direct", raw, h, 1.0});
+  n.n_inputs = raw + h;
+  --n.out.sigma_layer;
+  --n.out.rgb_layer;
+  ir::verify(n, "convert: direct input layer");
+}
+
 ConvertSpec effective_spec(const nerf::Model& m, const ConvertSpec& spec) {
   ConvertSpec s = spec;
   const int L = m.coarse.cfg.levels;
@@ -115,6 +144,7 @@ ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& c
     const auto cal = calibrate(g, calib_inputs[k], spec.method, spec.T);
     out.nets.push_back(convert_network(g, cal, spec.custom_norm));
     if (spec.bias_shift) shift_biases(out.nets.back(), spec.T);
+    if (spec.direct_input) make_direct_input(out.nets.back());
     st.calib.push_back(cal);
     st.ann_macs.push_back(ann_macs_per_sample(*nets[k]));
     st.snn_synapses.push_back(graph_macs_per_sample(out.nets.back()));
@@ -137,6 +167,7 @@ ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& c
   meta["lambda_method"] = lambda_method_name(spec.method);
   meta["custom_norm"] = spec.custom_norm;
   meta["bias_shift"] = spec.bias_shift;
+  if (spec.direct_input) meta["input_layer"] = "direct";  // absent: spiking (older files unchanged)
   if (m.coarse.cfg.levels > 0)
     meta["qcfs"] = {{"levels", m.coarse.cfg.levels},
                     {"lambda", "trained QCFS lambda (tcl)"},

@@ -31,6 +31,10 @@ struct ConvertSpec {
   // integrate-and-fire spike count from floor(Σz/V_th) into round(Σz/V_th), removing the
   // systematic −½-spike bias per neuron (Deng & Gu 2021, "optimal conversion" shift).
   bool bias_shift = false;
+  // Issue 13, `--input-layer direct`: the first hidden layer takes the positional-encoding
+  // values as analog currents on the host (make_direct_input below); false: the paper's
+  // spiking input layer.
+  bool direct_input = false;
 };
 
 // A QCFS model (Network::cfg.levels > 0, recorded in its file) needs no flag: `convert` takes
@@ -45,6 +49,11 @@ ir::SnnNetwork convert_network(const AnnGraph& ann, const Calibration& cal, bool
 
 // ConvertSpec::bias_shift for a run of T steps: + V_th/(2T) on every IF layer's bias (V_th = 1).
 void shift_biases(ir::SnnNetwork& n, int T);
+
+// --input-layer direct: moves layer 0 (IF, raw inputs only) into n.direct; its spikes become the
+// encoder inputs [n_inputs, n_inputs + n_out) (group "direct", λ = 1), every later layer index
+// drops by one. Applied after shift_biases, so the direct current carries the shift.
+void make_direct_input(ir::SnnNetwork& n);
 
 // Calibration samples for one network: n × n_inputs encoded [γ(x), γ(d)].
 struct ConvertStats {

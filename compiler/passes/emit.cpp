@@ -61,13 +61,22 @@ isa::Program emit(const ir::LoweredModel& m, const nlohmann::json& provenance) {
                         {"bound", {{"z_min", q.bound.z_min}, {"z_max", q.bound.z_max},
                                    {"sat_reachable", q.bound.sat_reachable}}}});
     }
-    meta["nets"].push_back({{"name", qn.name},
-                            {"n_inputs", qn.n_inputs},
-                            {"groups", qn.groups},
-                            {"outputs", {{"sigma", {qn.sigma_layer, qn.sigma_neuron}}, {"rgb", {qn.rgb_layer, qn.rgb_neuron}}}},
-                            {"layers", layers},
-                            {"weight_bytes_core0", qn.weight_bytes_core0},
-                            {"vmem_bytes_per_sample", qn.vmem_bytes_per_sample}});
+    nlohmann::json nj{{"name", qn.name},
+                      {"n_inputs", qn.n_inputs},
+                      {"groups", qn.groups},
+                      {"outputs", {{"sigma", {qn.sigma_layer, qn.sigma_neuron}}, {"rgb", {qn.rgb_layer, qn.rgb_neuron}}}},
+                      {"layers", layers},
+                      {"weight_bytes_core0", qn.weight_bytes_core0},
+                      {"vmem_bytes_per_sample", qn.vmem_bytes_per_sample}};
+    if (qn.direct.n_out > 0) {
+      // docs/isa.md, META "direct": the host's first layer (issue 13, --input-layer direct).
+      nlohmann::json src = nlohmann::json::array();
+      for (const auto& sg : qn.direct.src) src.push_back({sg.begin, sg.n});
+      nj["direct"] = {{"name", qn.direct.name}, {"n_out", qn.direct.n_out}, {"F", qn.direct.F},
+                      {"src", src},           {"W", qn.direct.W},         {"b", qn.direct.b},
+                      {"clipped", qn.direct.clipped}};
+    }
+    meta["nets"].push_back(nj);
     p.nets.push_back(std::move(n));
   }
   // META is stored as its dump; normalise it now (inf/NaN become null) so that the in-memory

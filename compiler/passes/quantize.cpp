@@ -124,7 +124,7 @@ ir::LoweredModel quantize(const ir::SnnModel& m, const QuantizeSpec& spec) {
     qn.rgb_neuron = static_cast<uint32_t>(sn.out.rgb_neuron);
     if (sn.layers.size() > isa::kMaxLayers)
       fail("quantize: {}: {} layers (the ISA addresses {})", qn.name, sn.layers.size(), isa::kMaxLayers);
-    for (const auto& L : sn.layers) {
+    const auto lower = [&](const ir::SnnLayer& L) {
       ir::QLayer q;
       q.name = L.name;
       q.kind = L.kind == ir::SnnLayerKind::IF ? isa::LayerKind::IF : isa::LayerKind::OUT;
@@ -153,9 +153,14 @@ ir::LoweredModel quantize(const ir::SnnModel& m, const QuantizeSpec& spec) {
         q.clipped += std::fabs(x) > 2147483647.0;
         q.b.push_back(static_cast<int32_t>(num::round_clamp(x, INT32_MIN, INT32_MAX)));
       }
+      return q;
+    };
+    for (const auto& L : sn.layers) {
+      ir::QLayer q = lower(L);
       q.bound = bound_layer(q, out.T, spec.vmem_bits);
       qn.layers.push_back(std::move(q));
     }
+    if (sn.has_direct()) qn.direct = lower(sn.direct);
     // docs/isa.md, ETS: τ in Acc·δ units of the σ layer after T_temp steps.
     const double tq = std::ldexp(m.tau * out.t_temp, static_cast<int>(qn.layers[qn.sigma_layer].F) + num::kDeltaFrac);
     qn.tau = static_cast<uint64_t>(num::round_clamp(tq, 0, static_cast<int64_t>(num::kLogTMax)));

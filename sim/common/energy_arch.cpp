@@ -68,6 +68,9 @@ ArchEnergy snn_arch_energy(const Counters& c, const isa::Program& p, const arch:
   pc["encoder"] = static_cast<double>(c.rng_calls) * (t.rng_hash.energy_j + t.cmp_j(32)) +
                   static_cast<double>(c.sample_steps * det_inputs) *
                       (t.add_j(32) + t.rf_read_j(32) + t.rf_write_j(32));
+  // Direct input layer (issue 13): one weight_bits multiply, a 64-bit accumulate and one weight
+  // read per MAC of the host-side first layer (Counters::mac; 0 without one).
+  pc["direct_macs"] = static_cast<double>(c.mac) * (t.mult_j(a.weight_bits) + t.add_j(64) + wb * bits_read(t, a.weight_sram));
   // Spikes: FIFO write + read of the address, then `links` router hops to reach every core.
   pc["spike_fifo"] = spikes * (t.rf_write_j(kSpikeAddrBits) + t.rf_read_j(kSpikeAddrBits));
   pc["router"] = (spikes + in_spikes) * links * t.router_hop.energy_j;

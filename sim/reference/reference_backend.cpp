@@ -51,8 +51,10 @@ struct ReferenceBackend::Plan {
     const double* b = nullptr;
     std::vector<Seg> segs;
   };
-  int n_inputs = 0;
+  int n_inputs = 0;      // encoder inputs (raw + direct)
+  int n_raw = 0;         // inputs of the batch
   std::vector<double> lambda_in;  // λ_g of every input
+  const ir::SnnLayer* direct = nullptr;  // --input-layer direct: its currents are inputs [n_raw, n_inputs)
   std::vector<Layer> layers;
   int state = 0;  // doubles of per-sample state
   int sigma_layer = 0, sigma_neuron = 0, rgb_layer = 0, rgb_neuron = 0;
@@ -80,6 +82,8 @@ ReferenceBackend::ReferenceBackend(const ir::SnnModel& m, ReferenceOptions opt, 
     ir::verify(n, fmt::format("reference: net {}", k));
     auto p = std::make_shared<Plan>();
     p->n_inputs = n.n_inputs;
+    p->n_raw = n.n_raw_inputs();
+    if (n.has_direct()) p->direct = &n.direct;
     p->lambda_in.assign(static_cast<size_t>(n.n_inputs), 1.0);
     for (const auto& g : n.groups)
       for (int i = g.begin; i < g.begin + g.n; ++i) p->lambda_in[static_cast<size_t>(i)] = g.lambda;
@@ -145,14 +149,14 @@ BackendResult ReferenceBackend::simulate(const SampleBatch& batch, ReferenceStat
   const int S = batch.samples_per_ray;
   if (batch.n_rays < 0 || S < 0) fail("reference: batch has {} rays x {} samples", batch.n_rays, S);
   const size_t ns = static_cast<size_t>(batch.n_samples());
-  if (batch.n_inputs != p.n_inputs)
-    fail("reference: batch n_inputs {} (the SNN takes {})", batch.n_inputs, p.n_inputs);
-  if (batch.inputs.size() != ns * static_cast<size_t>(p.n_inputs) || batch.delta.size() != ns ||
+  if (batch.n_inputs != p.n_raw)
+    fail("reference: batch n_inputs {} (the SNN takes {})", batch.n_inputs, p.n_raw);
+  if (batch.inputs.size() != ns * static_cast<size_t>(p.n_raw) || batch.delta.size() != ns ||
       batch.sample_id.size() != ns)
     fail("reference: batch arrays have {} inputs, {} deltas, {} ids (expected {}, {}, {})", batch.inputs.size(),
-         batch.delta.size(), batch.sample_id.size(), ns * static_cast<size_t>(p.n_inputs), ns, ns);
+         batch.delta.size(), batch.sample_id.size(), ns * static_cast<size_t>(p.n_raw), ns, ns);
   for (size_t i = 0; i < batch.inputs.size(); ++i)
-    if (!std::isfinite(batch.inputs[i])) fail("reference: sample {} input {} is not finite", i / p.n_inputs, i % p.n_inputs);
+    if (!std::isfinite(batch.inputs[i])) fail("reference: sample {} input {} is not finite", i / p.n_raw, i % p.n_raw);
 
   const size_t nl = p.layers.size();
   BackendResult res;
@@ -287,9 +291,25 @@ BackendResult ReferenceBackend::simulate(const SampleBatch& batch, ReferenceStat
     const size_t s0 = static_cast<size_t>(r) * static_cast<size_t>(S);
     std::fill(st.begin(), st.end(), 0.0);
     std::fill(enc.begin(), enc.end(), 0u);
-    for (size_t k = 0; k < static_cast<size_t>(S); ++k)
-      for (size_t i = 0; i < n_in; ++i)
-        rate[k * n_in + i] = num::to_rate(static_cast<double>(batch.inputs[(s0 + k) * n_in + i]) / p.lambda_in[i]);
+    const size_t n_raw = static_cast<size_t>(p.n_raw);
+    for (size_t k = 0; k < static_cast<size_t>(S); ++k) {
+      const float* x = batch.inputs.data() + (s0 + k) * n_raw;
+      for (size_t i = 0; i < n_raw; ++i)
+        rate[k * n_in + i] = num::to_rate(static_cast<double>(x[i]) / p.lambda_in[i]);
+      if (p.direct) {
+        // The direct layer's per-step current W·min(max(x/λ_g, −1), 1) + b (analog MACs, counted
+        // by the renderer; x/λ_g clamped as the encoder would), coded as a rate in [0, 1].
+        const ir::SnnLayer& D = *p.direct;
+        for (int o = 0; o < D.n_out; ++o) {
+          double z = D.b(o);
+          int row = 0;
+          for (const auto& sg : D.src)
+            for (int i = 0; i < sg.n; ++i, ++row)
+              z += D.W(row, o) * std::clamp(static_cast<double>(x[sg.begin + i]) / p.lambda_in[static_cast<size_t>(sg.begin + i)], -1.0, 1.0);
+          rate[k * n_in + n_raw + static_cast<size_t>(o)] = num::to_rate(std::max(z, 0.0));
+        }
+      }
+    }
     const int t1 = ets ? t_temp_ : T_;
     for (size_t k = 0; k < static_cast<size_t>(S); ++k)
       for (int t = 1; t <= t1; ++t) step(k, batch.sample_id[s0 + k], static_cast<uint32_t>(t));

@@ -95,8 +95,11 @@ RenderSettings settings_from_meta(const nlohmann::json& meta, const std::string&
 
 RenderSettings settings_from_snn(const ir::SnnModel& m, const std::string& where) {
   RenderSettings s = settings_from_meta(m.meta, where);
-  if (s.n_inputs() != m.nets.at(0).n_inputs)
-    fail("{}: meta: PE gives {} inputs but the coarse SNN takes {}", where, s.n_inputs(), m.nets[0].n_inputs);
+  if (s.n_inputs() != m.nets.at(0).n_raw_inputs())
+    fail("{}: meta: PE gives {} inputs but the coarse SNN takes {}", where, s.n_inputs(), m.nets[0].n_raw_inputs());
+  for (size_t k = 0; k < m.nets.size() && k < 2; ++k)
+    s.direct_macs_per_sample[k] =
+        static_cast<uint64_t>(m.nets[k].direct.fan_in()) * static_cast<uint64_t>(m.nets[k].direct.n_out);
   if (s.n_fine > 0 && m.nets.size() < 2) fail("{}: meta: n_fine = {} but the file has no fine network", where, s.n_fine);
   return s;
 }
@@ -105,8 +108,13 @@ RenderSettings settings_from_program(const isa::Program& p, const std::string& w
   // docs/isa.md META: the render settings sit under "scene" (older programs: at the top).
   RenderSettings s = settings_from_meta(p.meta.contains("scene") ? p.meta.at("scene") : p.meta, where);
   if (p.nets.empty()) fail("{}: the program has no network", where);
-  if (static_cast<uint32_t>(s.n_inputs()) != p.nets[0].consts.n_inputs)
-    fail("{}: META: PE gives {} inputs but CONSTS n_inputs is {}", where, s.n_inputs(), p.nets[0].consts.n_inputs);
+  if (static_cast<uint32_t>(s.n_inputs()) != isa::raw_inputs(p, 0))
+    fail("{}: META: PE gives {} inputs but CONSTS n_inputs is {} (raw, without a direct layer's)", where, s.n_inputs(),
+         isa::raw_inputs(p, 0));
+  for (size_t k = 0; k < p.nets.size() && k < 2; ++k) {
+    const isa::DirectLayer d = isa::direct_layer(p, k);
+    s.direct_macs_per_sample[k] = static_cast<uint64_t>(d.fan_in()) * d.n_out;
+  }
   if (s.n_fine > 0 && p.nets.size() < 2) fail("{}: META: n_fine = {} but the program has no fine network", where, s.n_fine);
   return s;
 }
@@ -289,6 +297,7 @@ void PacketWorker::pass(int net, const RayIn* rays, int nr, const PassIn& in, Pa
       auto t1 = std::chrono::steady_clock::now();
       stats.backend_s += std::chrono::duration<double>(t1 - t0).count();
       check_result(res, *primary_, static_cast<int>(bn));
+      res.counters.mac += bn * s_.direct_macs_per_sample[net];  // a direct input layer's MACs (0 without)
       ++stats.batches;
       stats.samples_evaluated += bn;
       stats.evaluated_net[net] += bn;

@@ -31,6 +31,9 @@ struct RenderSettings {
   bool white_bkgd = true;
   // Eq. 22 MACs per sample of the source ANN, per net ([0] coarse, [1] fine); ops.mac_ann.
   uint64_t macs_per_sample[2] = {0, 0};
+  // MACs per sample of a direct input layer (issue 13; 0 without one), per net: the renderer
+  // adds them to the SNN backend's counters.mac for every sample it evaluates.
+  uint64_t direct_macs_per_sample[2] = {0, 0};
   int n_inputs() const { return pe.n_x() + pe.n_d(); }
   nlohmann::json to_json() const;
 };

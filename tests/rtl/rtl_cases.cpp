@@ -92,22 +92,8 @@ std::string diff_timing_counters(const sim::Counters& s, const sim::Counters& r)
   return d;
 }
 
-CaseResult run_case(uint64_t seed, bool with_systemc) {
-  CaseResult res;
-  res.seed = seed;
-  std::mt19937_64 g(seed ^ 0xA5A5A5A5u);
-  isa::RandomProgramOptions po;
-  po.max_width = 40;
-  po.max_T = 10;
-  const isa::Program prog = isa::random_program(seed, po);
-  const arch::ArchSpec a = random_arch(seed);
-  res.arch = summary(a);
-  const int net = static_cast<int>(g() % prog.nets.size());
-  const int rays = 1 + static_cast<int>(g() % 4);
-  const int spr = 1 + static_cast<int>(g() % 6);
-  const sim::FixedBatch fb = sim::quantize_inputs(sim::random_batch(seed, prog, net, rays, spr), prog);
-  res.samples = static_cast<size_t>(fb.n_samples());
-
+void compare_backends(const isa::Program& prog, const arch::ArchSpec& a, const sim::FixedBatch& fb, bool with_systemc,
+                      CaseResult& res) {
   sim::GoldenBackend golden(prog);
   const sim::BackendResult gr = golden.run_fixed(fb);
   rtl::RtlOptions ro;
@@ -141,6 +127,25 @@ CaseResult run_case(uint64_t seed, bool with_systemc) {
     const std::string tc = diff_timing_counters(sr.counters, rr.counters);
     if (!tc.empty()) res.mismatches.push_back("timing (systemc vs rtl):" + tc);
   }
+}
+
+CaseResult run_case(uint64_t seed, bool with_systemc) {
+  CaseResult res;
+  res.seed = seed;
+  std::mt19937_64 g(seed ^ 0xA5A5A5A5u);
+  isa::RandomProgramOptions po;
+  po.max_width = 40;
+  po.max_T = 10;
+  const isa::Program prog = isa::random_program(seed, po);
+  const arch::ArchSpec a = random_arch(seed);
+  res.arch = summary(a);
+  const int net = static_cast<int>(g() % prog.nets.size());
+  const int rays = 1 + static_cast<int>(g() % 4);
+  const int spr = 1 + static_cast<int>(g() % 6);
+  const sim::FixedBatch fb = sim::quantize_inputs(sim::random_batch(seed, prog, net, rays, spr), prog);
+  res.samples = static_cast<size_t>(fb.n_samples());
+
+  compare_backends(prog, a, fb, with_systemc, res);
   return res;
 }
 

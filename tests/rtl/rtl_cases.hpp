@@ -4,6 +4,7 @@
 #include "arch/src/spec.hpp"
 #include "compiler/isa/program.hpp"
 #include "sim/backend.hpp"
+#include "sim/common/quantize_inputs.hpp"
 
 #include <cstdint>
 #include <string>
@@ -22,6 +23,11 @@ struct CaseResult {
   uint64_t rtl_cycles = 0, systemc_cycles = 0;
   std::vector<std::string> mismatches;  // empty: bit-identical to golden, cycles as systemc
 };
+
+// Runs `fb` on golden, rtl (and systemc) for `prog` on `a`; appends every difference to
+// res.mismatches and sets res.rtl_cycles / systemc_cycles.
+void compare_backends(const isa::Program& prog, const arch::ArchSpec& a, const sim::FixedBatch& fb, bool with_systemc,
+                      CaseResult& res);
 
 // Deterministic in `seed`. with_systemc = false compares against golden only.
 CaseResult run_case(uint64_t seed, bool with_systemc = true);

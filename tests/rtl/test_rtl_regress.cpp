@@ -4,6 +4,11 @@
 // (RTL_REGRESS_FIRST / RTL_REGRESS_COUNT select them).
 #include "tests/rtl/rtl_cases.hpp"
 
+#include "compiler/passes/convert.hpp"
+#include "compiler/passes/pipeline.hpp"
+#include "sim/common/quantize_inputs.hpp"
+#include "tests/sim_reference/helpers.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -43,6 +48,54 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
               static_cast<unsigned long long>(count), static_cast<unsigned long long>(samples),
               static_cast<unsigned long long>(failed));
   EXPECT_EQ(failed, 0u);
+}
+
+// Issue 13, --input-layer direct: a small NeRF converted with the host-side first layer, compiled
+// for random arch configs, run on NeRF-like inputs: golden, systemc and rtl agree bit for bit
+// (outputs, t_act, action counters; rtl cycles = systemc's), and the direct layer's inputs spike.
+TEST(RtlRegress, DirectInputProgramsMatchGoldenAndSystemc) {
+  nerf::Model model;
+  model.pe = testing::small_pe();
+  model.coarse = testing::small_nerf(false, 4, 8);
+  const Eigen::MatrixXd x = testing::inputs(24, 3);
+  passes::ConvertSpec spec;
+  spec.T = 8;
+  spec.t_temp = 5;
+  spec.coding = "deterministic";
+  spec.direct_input = true;
+  for (const bool poisson : {false, true}) {
+    spec.coding = poisson ? "poisson" : "deterministic";
+    const ir::SnnModel snn = passes::convert(model, {x}, spec);
+    for (uint64_t seed : {3u, 8u}) {
+      arch::ArchSpec a = random_arch(seed);
+      const isa::Program prog = passes::compile_snn(snn, a);
+      const isa::DirectLayer d = isa::direct_layer(prog, 0);
+      ASSERT_EQ(d.n_out, 8u);
+      const uint32_t raw = isa::raw_inputs(prog, 0);
+      ASSERT_EQ(raw, static_cast<uint32_t>(x.cols()));
+      sim::SampleBatch b;
+      b.n_rays = 4;
+      b.samples_per_ray = 6;
+      b.n_inputs = static_cast<int>(raw);
+      for (Eigen::Index s = 0; s < x.rows(); ++s)
+        for (Eigen::Index i = 0; i < x.cols(); ++i) b.inputs.push_back(static_cast<float>(x(s, i)));
+      for (int s = 0; s < 24; ++s) {
+        b.delta.push_back(0.05f);
+        b.sample_id.push_back(100u + static_cast<uint32_t>(s));
+      }
+      const sim::FixedBatch fb = sim::quantize_inputs(b, prog);
+      uint64_t direct_rate_sum = 0;
+      for (int s = 0; s < fb.n_samples(); ++s)
+        for (uint32_t o = 0; o < d.n_out; ++o) direct_rate_sum += static_cast<uint64_t>(fb.in[s * fb.n_inputs + raw + o]);
+      EXPECT_GT(direct_rate_sum, 0u) << "the direct layer never drives the encoder";
+      CaseResult r;
+      compare_backends(prog, a, fb, true, r);
+      std::string all;
+      for (const auto& m : r.mismatches) all += "\n  " + m;
+      EXPECT_TRUE(r.mismatches.empty()) << spec.coding << " coding, arch seed " << seed << ":" << all;
+      EXPECT_GT(r.rtl_cycles, 0u);
+    }
+  }
 }
 
 }  // namespace

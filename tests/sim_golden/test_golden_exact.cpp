@@ -1,5 +1,7 @@
 // Hand-computed tiny programs: every expected number below is worked out in the comment next
 // to it from docs/isa.md and docs/numerics.md, not taken from the implementation.
+#include "compiler/isa/numerics.hpp"
+#include "sim/common/quantize_inputs.hpp"
 #include "sim/golden/golden_backend.hpp"
 #include "tiny_programs.hpp"
 #include "workloads/io/error.hpp"
@@ -196,18 +198,24 @@ TEST(GoldenExact, DeterministicEncoderCountsFloorTq) {
   EXPECT_EQ(r.counters.rng_calls, 0u);
 }
 
+// One ray of one sample with these float inputs, δ = 0.5, id 7.
+sim::SampleBatch one_sample(std::vector<float> x) {
+  sim::SampleBatch b;
+  b.n_rays = 1;
+  b.samples_per_ray = 1;
+  b.n_inputs = static_cast<int>(x.size());
+  b.inputs = std::move(x);
+  b.delta = {0.5f};
+  b.sample_id = {7};
+  return b;
+}
+
 TEST(GoldenExact, QuantizeInputsUsesLambdaPerGroup) {
   // λ = 2 for input 0: x = 1.0 → rate 1/2 → q = 2^30. Input 1 in no group: λ = 1, x = −0.25 → −2^29.
   TinyLayer o{LayerKind::OUT, 4, 0, {inputs(0, 2)}, {1, 0, 0, 0, 0, 1, 0, 0}, {0, 0, 0, 0}};
   auto p = test::tiny_program(2, {o}, 8, 8, 0, 0, 1);
   p.meta["nets"][0]["groups"] = {{{"name", "g"}, {"begin", 0}, {"n", 1}, {"lambda", 2.0}}};
-  sim::SampleBatch b;
-  b.n_rays = 1;
-  b.samples_per_ray = 1;
-  b.n_inputs = 2;
-  b.inputs = {1.0f, -0.25f};
-  b.delta = {0.5f};
-  b.sample_id = {7};
+  sim::SampleBatch b = one_sample({1.0f, -0.25f});
   auto f = sim::quantize_inputs(b, p);
   EXPECT_EQ(f.in[0], 1 << 30);
   EXPECT_EQ(f.in[1], -(1 << 29));
@@ -218,6 +226,49 @@ TEST(GoldenExact, QuantizeInputsUsesLambdaPerGroup) {
   EXPECT_EQ(r.raw[1], -2);  // floor(8 · 1/4), negative
   EXPECT_DOUBLE_EQ(r.values[0], 0.5);
   b.inputs[0] = NAN;
+  EXPECT_THROW(sim::quantize_inputs(b, p), Error);
+}
+
+TEST(GoldenExact, DirectInputLayerRatesByHand) {
+  // Issue 13, --input-layer direct: 2 raw inputs, a host layer of 3 neurons at F = 4 (W, b in
+  // units of 2^-4), whose currents become inputs 2..4. Raw q = (2^30, −2^29) (x = 0.5, −0.25).
+  //   o0: W = (8, 0),  b = 0   → 8·2^30 / 2^4 = 2^29 (rate 1/4)
+  //   o1: W = (0, 16), b = 1   → (−16·2^29 + 2^31) / 2^4 = −2^29 + 2^27 < 0 → 0 (no spikes)
+  //   o2: W = (16, 0), b = 16  → (16·2^30 + 16·2^31) / 2^4 = 3·2^30 > rate 1 → kRateMax
+  // The OUT layer reads o0 and o2: deterministic counts at T = 8 are floor(8/4) = 2 and 7.
+  TinyLayer o{LayerKind::OUT, 4, 0, {inputs(2, 3)}, {1, 0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0}, {0, 0, 0, 0}};
+  auto p = test::tiny_program(5, {o}, 8, 8, 0, 0, 1);
+  p.meta["nets"][0]["direct"] = {{"name", "d"}, {"n_out", 3}, {"F", 4}, {"src", {{0, 2}}},
+                                 {"W", {8, 0, 16, 0, 16, 0}}, {"b", {0, 1, 16}}};
+  EXPECT_EQ(isa::raw_inputs(p, 0), 2u);
+  sim::SampleBatch b = one_sample({0.5f, -0.25f});
+  const auto f = sim::quantize_inputs(b, p);
+  ASSERT_EQ(f.n_inputs, 5);
+  EXPECT_EQ(f.in[2], 1 << 29);
+  EXPECT_EQ(f.in[3], 0);
+  EXPECT_EQ(f.in[4], num::kRateMax);
+  // Round half away from zero: W = (1, 0), q = 2^30 + 2^3 (x/λ slightly above ½), F = 4: 2^26 + ½ → 2^26 + 1.
+  isa::DirectLayer d;
+  d.n_out = 1;
+  d.F = 4;
+  d.src = {{0, 1}};
+  d.W = {1};
+  d.b = {0};
+  const num::Rate q[1] = {(1 << 30) + 8};
+  num::Rate out[1] = {0};
+  sim::direct_rates(d, q, out);
+  EXPECT_EQ(out[0], (1 << 26) + 1);
+  sim::GoldenBackend g(p);
+  const auto r = g.run(b);
+  EXPECT_EQ(r.raw[0], 2);
+  EXPECT_EQ(r.raw[1], 7);
+  EXPECT_EQ(r.counters.input_spikes, 2u + 7u + 4u + 2u);  // o0, o2, x0 (rate ½), x1 (−¼)
+  b.n_inputs = 5;  // the full encoder width is not what the host gives
+  b.inputs = {0, 0, 0, 0, 0};
+  EXPECT_THROW(sim::quantize_inputs(b, p), Error);
+  p.meta["nets"][0]["direct"]["W"] = {8, 0, 16};  // wrong size: one clear error
+  b.n_inputs = 2;
+  b.inputs = {0.5f, -0.25f};
   EXPECT_THROW(sim::quantize_inputs(b, p), Error);
 }
 

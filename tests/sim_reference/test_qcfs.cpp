@@ -39,20 +39,21 @@ struct Probe {
   double frac_exact = 0;      // SNN = ANN
   double frac_within1 = 0;    // |SNN − ANN| ≤ one level
   double mean_levels = 0;     // mean (SNN − ANN) / (λ/L): the systematic part
+  double max_err_below_top = 0;  // max |SNN − ANN| over outputs whose ANN value is below λ
+  int n_top = 0;                 // outputs at the top level λ
+  double min_top_err = 0;        // min over them of (SNN − ANN) / level (−1: one spike short)
   int n = 0;
 };
 
-// Runs `snn` with its OUT layers replaced by a probe reading layer `k` (OUT W = λ_k·one-hot,
-// Eq. 15), so the reference's decoded outputs are λ_k·(spike count)/T of `count` (≤ 4)
-// consecutive neurons from j0.
-Probe probe_layer(const ir::SnnModel& snn, const std::vector<Eigen::MatrixXd>& ann, const Eigen::MatrixXd& x, int k,
-                  int j0, int count, int levels) {
+// Runs `snn` with its OUT layers replaced by a probe reading the spikes of `src` (a layer, or
+// the inputs a direct layer's currents are coded as) with OUT W = λ·one-hot (Eq. 15), so the
+// reference's decoded outputs are λ·(spike count)/T of `count` (≤ 4) consecutive neurons from
+// j0; `want` is the QCFS ANN's output of that layer.
+Probe probe(const ir::SnnModel& snn, const Eigen::MatrixXd& want_k, const Eigen::MatrixXd& x, ir::SnnSegment src,
+            double lambda_k, int j0, int count, int levels) {
   ir::SnnModel m = snn;
   auto& net = m.nets[0];
-  // Copies, not a reference into net.layers: the push_back below may reallocate it.
-  const double lambda_k = net.layers[static_cast<size_t>(k)].lambda;
-  const int n_out_k = net.layers[static_cast<size_t>(k)].n_out;
-  auto p = layer("probe", ir::SnnLayerKind::OUT, 4, {layer_seg(k, 0, n_out_k)});
+  auto p = layer("probe", ir::SnnLayerKind::OUT, 4, {src});
   for (int o = 0; o < count; ++o) p.W(j0 + o, o) = lambda_k;
   net.layers.push_back(p);
   const int pi = static_cast<int>(net.layers.size()) - 1;
@@ -66,13 +67,19 @@ Probe probe_layer(const ir::SnnModel& snn, const std::vector<Eigen::MatrixXd>& a
   const double level = lambda_k / levels;
   for (Eigen::Index s = 0; s < x.rows(); ++s)
     for (int o = 0; o < count; ++o) {
-      const double want = ann[static_cast<size_t>(k)](s, j0 + o);
+      const double want = want_k(s, j0 + o);
       const double got = r.values[static_cast<size_t>(s * 4 + o)];
       const double e = std::abs(got - want) / level;
       pr.max_err_levels = std::max(pr.max_err_levels, e);
       pr.frac_exact += e < 1e-6 ? 1 : 0;
       pr.frac_within1 += e < 1 + 1e-6 ? 1 : 0;
       pr.mean_levels += (got - want) / level;
+      if (want < lambda_k - 1e-9 * lambda_k) {
+        pr.max_err_below_top = std::max(pr.max_err_below_top, e);
+      } else {
+        ++pr.n_top;
+        pr.min_top_err = std::min(pr.min_top_err, (got - want) / level);
+      }
       pr.n++;
     }
   pr.frac_exact /= pr.n;
@@ -81,32 +88,36 @@ Probe probe_layer(const ir::SnnModel& snn, const std::vector<Eigen::MatrixXd>& a
   return pr;
 }
 
-}  // namespace
-
-TEST(Qcfs, ConvertedSnnAtTEqualsLReproducesEveryHiddenLayerWithinOneLevel) {
-  const int L = 8, n = 128, width = 8;
+// small_nerf(width) as a QCFS model with L levels, λ_l at the 90th percentile of the layer's
+// positive ReLU activations on `x` (some units saturate).
+nerf::Model qcfs_small(int L, int width, const Eigen::MatrixXd& x) {
   nerf::Model model;
   model.pe = small_pe();
   model.coarse = small_nerf(false, 11, width);
   model.coarse.cfg.levels = L;
-  const Eigen::MatrixXd x = grid_inputs(n, L, 5);
-  // λ_l at the 90th percentile of the layer's positive ReLU activations (some units saturate).
-  {
-    auto relu = model.coarse;
-    relu.cfg.levels = 0;
-    const auto gr = passes::ann_graph(relu, model.pe, "coarse");
-    const auto a = passes::ann_forward(gr, x);
-    int hl = 0;
-    for (size_t l = 0; l < a.size(); ++l) {
-      if (gr.net.layers[l].kind != ir::SnnLayerKind::IF) continue;
-      std::vector<double> pos;
-      for (Eigen::Index i = 0; i < a[l].size(); ++i)
-        if (a[l].data()[i] > 0) pos.push_back(a[l].data()[i]);
-      ASSERT_GT(pos.size(), 10u);
-      std::sort(pos.begin(), pos.end());
-      model.coarse.alpha[static_cast<size_t>(hl++)] = static_cast<float>(pos[pos.size() * 9 / 10]);
-    }
+  auto relu = model.coarse;
+  relu.cfg.levels = 0;
+  const auto gr = passes::ann_graph(relu, model.pe, "coarse");
+  const auto a = passes::ann_forward(gr, x);
+  int hl = 0;
+  for (size_t l = 0; l < a.size(); ++l) {
+    if (gr.net.layers[l].kind != ir::SnnLayerKind::IF) continue;
+    std::vector<double> pos;
+    for (Eigen::Index i = 0; i < a[l].size(); ++i)
+      if (a[l].data()[i] > 0) pos.push_back(a[l].data()[i]);
+    EXPECT_GT(pos.size(), 10u);
+    std::sort(pos.begin(), pos.end());
+    model.coarse.alpha[static_cast<size_t>(hl++)] = static_cast<float>(pos.empty() ? 1.0 : pos[pos.size() * 9 / 10]);
   }
+  return model;
+}
+
+}  // namespace
+
+TEST(Qcfs, ConvertedSnnAtTEqualsLReproducesEveryHiddenLayerWithinOneLevel) {
+  const int L = 8, n = 128, width = 8;
+  const Eigen::MatrixXd x = grid_inputs(n, L, 5);
+  const nerf::Model model = qcfs_small(L, width, x);
   passes::ConvertSpec spec;  // the defaults (λ = max, no shift): QCFS must override both
   spec.T = L;
   spec.t_temp = L;
@@ -123,7 +134,8 @@ TEST(Qcfs, ConvertedSnnAtTEqualsLReproducesEveryHiddenLayerWithinOneLevel) {
     EXPECT_DOUBLE_EQ(snn.nets[0].layers[k].lambda, g.alpha[k]) << g.net.layers[k].name;
     for (int j0 = 0; j0 < g.net.layers[k].n_out; j0 += 4) {
       const int count = std::min(4, g.net.layers[k].n_out - j0);
-      const auto pr = probe_layer(snn, ann, x, static_cast<int>(k), j0, count, L);
+      const auto pr = probe(snn, ann[k], x, layer_seg(static_cast<int>(k), 0, g.net.layers[k].n_out),
+                            snn.nets[0].layers[k].lambda, j0, count, L);
       // Not every output: an IF neuron fires at most once per step, and the deterministic encoder
       // back-loads input spikes (a rate m/T input first fires at step ceil(T/m)), so a neuron
       // whose drive arrives late cannot emit all its spikes by T (Bu et al.'s "unevenness
@@ -139,6 +151,51 @@ TEST(Qcfs, ConvertedSnnAtTEqualsLReproducesEveryHiddenLayerWithinOneLevel) {
     }
   }
   EXPECT_EQ(checked, 3 * width / 4 + 1);  // three trunk layers of `width` and the 3-wide view layer (one probe)
+}
+
+// Issue 13, --input-layer direct: the first hidden layer's current W·x + b (analog, on the host)
+// drives the encoder, which is an IF neuron with constant input: with the V_th/2 shift its count
+// at T = L is round(L·z/λ) clipped to [0, L], the QCFS staircase, so the first layer matches the
+// QCFS ANN exactly on real-valued inputs (not on the encoder's grid), where the spiking input
+// layer does not. The file keeps the direct layer (save, load, run the loaded one).
+TEST(Qcfs, DirectInputLayerReproducesTheFirstLayerExactly) {
+  const int L = 8, n = 128, width = 8;
+  const Eigen::MatrixXd x = inputs(n, 9);
+  const nerf::Model model = qcfs_small(L, width, x);
+  passes::ConvertSpec spec;
+  spec.T = L;
+  spec.t_temp = L;
+  spec.coding = "deterministic";
+  const auto spiking = passes::convert(model, {x}, spec);
+  spec.direct_input = true;
+  const auto direct0 = passes::convert(model, {x}, spec);
+  EXPECT_EQ(direct0.meta.at("input_layer"), "direct");
+  const std::string path = ::testing::TempDir() + "qcfs_direct.snn.safetensors";
+  ir::save_snn(path, direct0);
+  const auto direct = ir::load_snn(path);
+  const auto& dn = direct.nets[0];
+  ASSERT_TRUE(dn.has_direct());
+  EXPECT_EQ(dn.n_raw_inputs(), static_cast<int>(x.cols()));
+  EXPECT_EQ(dn.n_inputs, static_cast<int>(x.cols()) + width);
+  EXPECT_EQ(dn.layers.size() + 1, spiking.nets[0].layers.size());
+  EXPECT_EQ(dn.direct.W, direct0.nets[0].direct.W);
+  const auto g = passes::ann_graph(model.coarse, model.pe, "coarse");
+  const auto ann = passes::ann_forward(g, x);
+  for (int j0 = 0; j0 < width; j0 += 4) {
+    const auto d = probe(direct, ann[0], x, in_seg(dn.n_raw_inputs(), width), dn.direct.lambda, j0, 4, L);
+    const auto s = probe(spiking, ann[0], x, layer_seg(0, 0, width), spiking.nets[0].layers[0].lambda, j0, 4, L);
+    std::printf("first layer neurons %d..%d: direct exact %.1f%% (max %.0f levels below the top level; %d at the top, "
+                "worst %+.0f), spiking exact %.1f%% (max %.0f)\n",
+                j0, j0 + 3, 100 * d.frac_exact, d.max_err_below_top, d.n_top, d.min_top_err, 100 * s.frac_exact,
+                s.max_err_levels);
+    EXPECT_LT(d.max_err_below_top, 1e-6) << "neurons " << j0 << "..";
+    // The largest Rate is 1 − 2^−31, so a neuron at the top level fires T − 1 times: one level short.
+    EXPECT_GE(d.min_top_err, -1 - 1e-6) << "neurons " << j0 << "..";
+    EXPECT_LT(s.frac_exact, 1.0);  // the spiking input layer is not exact off the grid
+  }
+  // The next layer (trunk1, now layer 0 of the program) still converts: within one level.
+  const auto t1 = probe(direct, ann[1], x, layer_seg(0, 0, width), dn.layers[0].lambda, 0, 4, L);
+  EXPECT_GE(t1.frac_within1, 0.95);
 }
 
 TEST(Qcfs, ModelFileKeepsLevelsAndRejectsBadOnes) {

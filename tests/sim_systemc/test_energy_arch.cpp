@@ -1,6 +1,7 @@
 #include "arch/src/energy.hpp"
 #include "arch/src/spec.hpp"
 #include "sim/common/energy_arch.hpp"
+#include "sim/common/energy_paper.hpp"
 
 #include <gtest/gtest.h>
 
@@ -56,6 +57,22 @@ TEST(EnergyArch, SnnHandNumbers) {
   c.spikes = 10;
   const ArchEnergy g = snn_arch_energy(c, two_layer(), a, t);
   EXPECT_NEAR(g.per_component.at("router"), 10 * 3 * 3.5e-12, 1e-16);
+}
+
+// Issue 13, --input-layer direct: the host-side first layer's MACs (Counters::mac of an SNN run)
+// cost a MAC in both models. Paper: 3.2 pJ each beside 0.1 pJ per AC. Arch (45 nm, default): a
+// 16-bit multiply 0.2 + 2.9·(16² − 8²)/(32² − 8²) = 0.78 pJ, a 64-bit add 0.2 pJ and the 5 pJ
+// weight read of SnnHandNumbers: 5.98 pJ.
+TEST(EnergyArch, DirectLayerMacsCostAMacInBothModels) {
+  Counters c;
+  c.ac = 1000;
+  c.mac = 10;
+  const PaperEnergy pe = paper_energy(100000, c);
+  EXPECT_NEAR(pe.snn_j, (1000 * 0.1 + 10 * 3.2) * 1e-12, 1e-18);
+  EXPECT_NEAR(pe.ratio, 100000 * 3.2 / 132.0, 1e-9);
+  EXPECT_EQ(pe.snn_mac, 10u);
+  const ArchEnergy e = snn_arch_energy(c, two_layer(), arch::load_arch_named("default"), arch::load_energy_named("45nm"));
+  EXPECT_NEAR(e.per_component.at("direct_macs"), 10 * 5.98e-12, 1e-16);
 }
 
 TEST(EnergyArch, AnnHandNumbers) {
