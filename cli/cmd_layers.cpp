@@ -1,0 +1,194 @@
+// `spikenerf layers`: the converted SNN against its source ANN, layer by layer, on real samples
+// (issue 13's diagnosis of the QCFS T = L gap). Every IF layer's spike counts (decoded as
+// λ_l·count/T) and every OUT layer's precise decoding are read with the float reference backend
+// through probe OUT layers (4 neurons per run, Eq. 15 with W = λ_l·one-hot) and compared with
+// the ANN's output of the same layer (passes::ann_forward: QCFS staircase or ReLU + TCL).
+// "local" compares the SNN layer with the ANN layer applied to the SNN's own decoded inputs, so
+// it separates the error a layer adds from the error it receives.
+#include "cli/registry.hpp"
+#include "compiler/ir/snn.hpp"
+#include "compiler/passes/calibrate.hpp"
+#include "sim/reference/reference_backend.hpp"
+#include "sim/render/progress.hpp"
+#include "workloads/io/atomic_file.hpp"
+#include "workloads/io/error.hpp"
+
+#include <fmt/core.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+namespace spikenerf::cli {
+namespace {
+
+struct Flags {
+  std::string snn, model, data, report;
+  int rays = 64, samples = 400, downscale = 1;
+  uint32_t seed = 7;
+};
+
+// The SNN's decoded output of every ANN-graph layer (n × n_out): IF layers λ·count/T, OUT
+// layers acc/T. A direct input layer (ANN layer 0) is read from the inputs it is coded as.
+std::vector<Eigen::MatrixXd> snn_layers(const ir::SnnModel& snn, const passes::AnnGraph& g, const Eigen::MatrixXd& x,
+                                        render::Progress& bar) {
+  const ir::SnnNetwork& net = snn.nets.at(0);
+  const int shift = net.has_direct() ? 1 : 0;
+  std::vector<float> xf;
+  for (Eigen::Index s = 0; s < x.rows(); ++s)
+    for (Eigen::Index i = 0; i < x.cols(); ++i) xf.push_back(static_cast<float>(x(s, i)));
+  sim::SampleBatch b;
+  b.n_rays = static_cast<int>(x.rows());
+  b.samples_per_ray = 1;
+  b.n_inputs = static_cast<int>(x.cols());
+  b.inputs = xf;
+  b.delta.assign(static_cast<size_t>(x.rows()), 0.f);
+  for (Eigen::Index s = 0; s < x.rows(); ++s) b.sample_id.push_back(static_cast<uint32_t>(s));
+  std::vector<Eigen::MatrixXd> out;
+  for (size_t k = 0; k < g.net.layers.size(); ++k) {
+    const int n_out = g.net.layers[k].n_out;
+    out.emplace_back(x.rows(), n_out);
+    ir::SnnSegment src;
+    double lam = 1;
+    bool is_if = true;
+    if (shift && k == 0) {
+      src = {ir::SegSource::INPUT, 0, net.n_raw_inputs(), n_out, "probe"};
+      lam = net.direct.lambda;
+    } else {
+      const int l = static_cast<int>(k) - shift;
+      const ir::SnnLayer& L = net.layers[static_cast<size_t>(l)];
+      is_if = L.kind == ir::SnnLayerKind::IF;
+      lam = L.lambda;
+      src = {ir::SegSource::LAYER, l, 0, n_out, "probe"};
+    }
+    for (int j0 = 0; j0 < n_out; j0 += 4) {
+      const int cnt = std::min(4, n_out - j0);
+      ir::SnnModel m = snn;
+      auto& mn = m.nets[0];
+      if (m.nets.size() > 1) m.nets.resize(1);
+      ir::SnnLayer p;
+      p.name = "probe";
+      p.kind = ir::SnnLayerKind::OUT;
+      p.n_out = 4;
+      if (is_if) {
+        p.src = {src};
+        p.W = ir::MatrixXd::Zero(n_out, 4);
+        p.b = Eigen::VectorXd::Zero(4);
+        for (int o = 0; o < cnt; ++o) p.W(j0 + o, o) = lam;
+      } else {
+        // An OUT layer cannot be a source: probe its inputs with its own weights.
+        const ir::SnnLayer& L = mn.layers[static_cast<size_t>(k) - static_cast<size_t>(shift)];
+        p.src = L.src;
+        p.W = ir::MatrixXd::Zero(L.W.rows(), 4);
+        p.b = Eigen::VectorXd::Zero(4);
+        for (int o = 0; o < cnt; ++o) {
+          p.W.col(o) = L.W.col(j0 + o);
+          p.b(o) = L.b(j0 + o);
+        }
+      }
+      mn.layers.push_back(p);
+      const int pi = static_cast<int>(mn.layers.size()) - 1;
+      mn.out = {pi, 0, pi, 1};
+      sim::ReferenceOptions ro;
+      ro.t_temp = m.T;  // no ETS: every sample runs T steps
+      const auto r = sim::ReferenceBackend(m, ro).run(b);
+      for (Eigen::Index s = 0; s < x.rows(); ++s)
+        for (int o = 0; o < cnt; ++o) out[k](s, j0 + o) = r.values[static_cast<size_t>(s * 4 + o)];
+      bar.add(1, static_cast<uint64_t>(x.rows()));
+    }
+  }
+  return out;
+}
+
+// The ANN layer k (QCFS staircase / TCL clip on IF layers) applied to the SNN's decoded inputs.
+Eigen::MatrixXd ann_on(const passes::AnnGraph& g, size_t k, const Eigen::MatrixXd& x,
+                       const std::vector<Eigen::MatrixXd>& in) {
+  const auto& L = g.net.layers[k];
+  Eigen::MatrixXd z = Eigen::MatrixXd::Zero(x.rows(), L.n_out);
+  z.rowwise() += L.b.transpose();
+  int row = 0;
+  for (const auto& s : L.src) {
+    const Eigen::MatrixXd a = s.src == ir::SegSource::INPUT ? Eigen::MatrixXd(x.middleCols(s.begin, s.n))
+                                                            : Eigen::MatrixXd(in[static_cast<size_t>(s.layer)].middleCols(s.begin, s.n));
+    z += a * L.W.middleRows(row, s.n);
+    row += s.n;
+  }
+  if (L.kind != ir::SnnLayerKind::IF) return z;
+  const double lam = g.alpha[k];
+  for (Eigen::Index i = 0; i < z.size(); ++i) {
+    double& v = z.data()[i];
+    if (g.levels > 0) {
+      const double u = std::floor(v * g.levels / lam + 0.5);
+      v = lam / g.levels * std::min(std::max(u, 0.0), static_cast<double>(g.levels));
+    } else {
+      v = std::min(std::max(v, 0.0), lam);
+    }
+  }
+  return z;
+}
+
+Registrar reg("layers", "the converted SNN against its ANN layer by layer on real samples (float reference, no ETS)",
+              [](CLI::App& sub) {
+                auto f = std::make_shared<Flags>();
+                sub.add_option("--snn", f->snn, "the SNN file (spikenerf convert)")->required();
+                sub.add_option("--model", f->model, "the ANN it was converted from")->required();
+                sub.add_option("--data", f->data, "dataset folder: samples from random train rays")->required();
+                sub.add_option("--rays", f->rays, "random training rays")->capture_default_str();
+                sub.add_option("--samples", f->samples, "at most this many of their samples, thinned evenly")
+                    ->capture_default_str();
+                sub.add_option("--seed", f->seed, "seed of the rays (convert calibrates with --calib-seed 1)")
+                    ->capture_default_str();
+                sub.add_option("--downscale", f->downscale, "dataset downscale (as the loader)")->capture_default_str();
+                sub.add_option("--report", f->report, "also write the table as JSON here");
+                return [f]() -> int {
+                  const auto& F = *f;
+                  const ir::SnnModel snn = ir::load_snn(F.snn);
+                  const nerf::Model m = nerf::load_model(F.model);
+                  const auto g = passes::ann_graph(m.coarse, m.pe, "coarse");
+                  const size_t n_snn = snn.nets.at(0).layers.size() + (snn.nets[0].has_direct() ? 1 : 0);
+                  if (n_snn != g.net.layers.size())
+                    fail("layers: {} has {} coarse layers, the ANN graph of {} has {}", F.snn, n_snn, F.model,
+                         g.net.layers.size());
+                  const Eigen::MatrixXd x =
+                      passes::calibration_inputs(m, F.data, F.downscale, F.rays, F.samples, F.seed).at(0);
+                  const auto ann = passes::ann_forward(g, x);
+                  uint64_t runs = 0;
+                  for (const auto& L : g.net.layers) runs += static_cast<uint64_t>((L.n_out + 3) / 4);
+                  render::Progress bar("layers", runs, "probes");
+                  const auto snn_out = snn_layers(snn, g, x, bar);
+                  bar.finish();
+                  const int levels = g.levels > 0 ? g.levels : snn.T;
+                  fmt::print("{} vs {}: {} samples, T = {}, {} input layer; errors in levels λ_l/{} (IF), in output "
+                             "units (OUT)\n",
+                             F.snn, F.model, x.rows(), snn.T, snn.nets[0].has_direct() ? "direct" : "spiking", levels);
+                  fmt::print("| layer | kind | within 1 | mean | rms | max | local within 1 | local rms |\n|---|---|---|---|---|---|---|---|\n");
+                  nlohmann::json rows = nlohmann::json::array();
+                  for (size_t k = 0; k < g.net.layers.size(); ++k) {
+                    const auto& L = g.net.layers[k];
+                    const bool is_if = L.kind == ir::SnnLayerKind::IF;
+                    const double unit = is_if ? g.alpha[k] / levels : 1.0;
+                    const Eigen::MatrixXd loc = ann_on(g, k, x, snn_out);
+                    const Eigen::ArrayXXd e = (snn_out[k] - ann[k]).array() / unit;
+                    const Eigen::ArrayXXd el = (snn_out[k] - loc).array() / unit;
+                    const double n = static_cast<double>(e.size());
+                    const double w1 = (e.abs() <= 1 + 1e-6).cast<double>().sum() / n;
+                    const double lw1 = (el.abs() <= 1 + 1e-6).cast<double>().sum() / n;
+                    const double rms = std::sqrt(e.square().mean()), lrms = std::sqrt(el.square().mean());
+                    fmt::print("| {} | {} | {:.1f}% | {:+.3f} | {:.3f} | {:.1f} | {:.1f}% | {:.3f} |\n", L.name,
+                               is_if ? "IF" : "OUT", 100 * w1, e.mean(), rms, e.abs().maxCoeff(), 100 * lw1, lrms);
+                    rows.push_back({{"layer", L.name}, {"kind", is_if ? "IF" : "OUT"}, {"unit", unit},
+                                    {"within_one", w1}, {"mean", e.mean()}, {"rms", rms}, {"max", e.abs().maxCoeff()},
+                                    {"local_within_one", lw1}, {"local_rms", lrms}});
+                  }
+                  if (!F.report.empty())
+                    write_file_atomic(F.report, nlohmann::json{{"snn", F.snn}, {"model", F.model}, {"T", snn.T},
+                                                               {"samples", x.rows()}, {"layers", rows}}
+                                                        .dump(2) +
+                                                    "\n");
+                  return 0;
+                };
+              });
+
+}  // namespace
+}  // namespace spikenerf::cli
