@@ -10,6 +10,7 @@
 #include "workloads/io/atomic_file.hpp"
 #include "workloads/io/error.hpp"
 #include "workloads/io/image.hpp"
+#include "workloads/nerf/model.hpp"
 #include "workloads/scenes/scene.hpp"
 #include "spikenerf_paths.hpp"
 
@@ -41,7 +42,24 @@ struct DemoSpec {
   int T = 256;
   int t_temp = 16;
   int threads = 2;
+  // Issue 13: the QCFS model's row beside the float model's. "none" skips it; qcfs_T 0: T = L.
+  std::string qcfs_model;  // default: workloads/models/spheres_qcfs32.safetensors
+  int qcfs_T = 0;
 };
+
+// The QCFS model the demo runs, or "" for none.
+std::string qcfs_model_of(const DemoSpec& spec) {
+  if (spec.qcfs_model == "none") return "";
+  return spec.qcfs_model.empty() ? std::string(SPIKENERF_SOURCE_DIR) + "/workloads/models/spheres_qcfs32.safetensors"
+                                 : spec.qcfs_model;
+}
+
+std::string fs_stem(const std::string& path) {
+  const size_t a = path.find_last_of('/');
+  std::string n = a == std::string::npos ? path : path.substr(a + 1);
+  const size_t d = n.find('.');
+  return d == std::string::npos ? n : n.substr(0, d);
+}
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -166,6 +184,34 @@ nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
                    "--packet-rays", "8", "--out",
                    spec.out + "/" + be, "--report", spec.out + "/" + be + ".json"});
   }
+  const std::string qm = qcfs_model_of(spec);
+  if (!qm.empty()) {
+    // The QCFS model: converted without flags (its levels imply λ and the V_th/2 shift), T = L
+    // unless --qcfs-T, deterministic coding, no ETS; golden on the render views, systemc on the
+    // crop for the arch energy model.
+    if (!std::ifstream(qm)) fail("demo: {}: QCFS model not found (pass --qcfs-model FILE or none)", qm);
+    const std::string qsnn = spec.out + "/qcfs.snn.safetensors", qprog = spec.out + "/qcfs.snp";
+    const int levels = nerf::load_model(qm).coarse.cfg.levels;
+    if (levels <= 0) fail("demo: --qcfs-model {}: not a QCFS model (no levels in its metadata)", qm);
+    const int qT = spec.qcfs_T > 0 ? spec.qcfs_T : levels;
+    st["qcfs_model"] = qm;
+    st["qcfs_levels"] = levels;
+    st["qcfs_convert_s"] = run_stage(spec, "convert_qcfs",
+                                     {"convert", "--model", qm, "--data", data, "--out", qsnn, "--coding", "deterministic",
+                                      "--T", std::to_string(qT), "--calib-rays", std::to_string(spec.calib_rays)});
+    st["qcfs_compile_s"] = run_stage(spec, "compile_qcfs", {"compile", "--snn", qsnn, "--arch", spec.arch, "--out", qprog});
+    st["qcfs_ann_s"] = run_stage(spec, "render_ann_qcfs", {"render", "--backend", "ann", "--model", qm, "--data", data,
+                                                           "--split", "test", "--views", spec.render_views, "--no-images",
+                                                           "--report", spec.out + "/qcfs_ann.json", "--threads", th});
+    st["qcfs_golden_s"] = run_stage(spec, "render_golden_qcfs",
+                                    {"render", "--backend", "golden", "--program", qprog, "--ann", qm, "--arch", spec.arch,
+                                     "--data", data, "--split", "test", "--views", spec.render_views, "--no-images",
+                                     "--report", spec.out + "/qcfs_golden.json", "--threads", th});
+    st["qcfs_systemc_s"] = run_stage(spec, "render_systemc_qcfs",
+                                     {"render", "--backend", "systemc", "--program", qprog, "--ann", qm, "--arch",
+                                      spec.arch, "--data", data, "--split", "test", "--views", "0", "--crop", spec.crop,
+                                      "--packet-rays", "8", "--no-images", "--report", spec.out + "/qcfs_systemc.json"});
+  }
   return st;
 }
 
@@ -197,9 +243,25 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   sum["bit_exact_rtl_vs_golden"] = rtl.value("bit_exact_vs_golden", false);
   sum["cycles_equal_rtl_systemc"] = num(sc, "/cycles") == num(rtl, "/cycles");
   sum["bit_exact"] = exact;
+  const bool qcfs = !qcfs_model_of(spec).empty();
+  nlohmann::json qgold, qsc;
+  if (qcfs) {
+    qgold = read_json(spec.out + "/qcfs_golden.json");
+    qsc = read_json(spec.out + "/qcfs_systemc.json");
+    sum["qcfs_T"] = num(qgold, "/T");
+    sum["qcfs_psnr_ann_db"] = num(read_json(spec.out + "/qcfs_ann.json"), "/psnr_db");
+    sum["qcfs_psnr_snn_golden_db"] = num(qgold, "/psnr_db");
+    sum["qcfs_energy_ratio_paper"] = num(qgold, "/energy_ratio_paper");
+    sum["qcfs_energy_ratio_arch"] = num(qsc, "/energy_ratio_arch");
+  }
   report["summary"] = sum;
   report["reports"] = {{"ann", spec.out + "/ann.json"}, {"golden", spec.out + "/golden.json"},
                        {"systemc", spec.out + "/systemc.json"}, {"rtl", spec.out + "/rtl.json"}};
+  if (qcfs) {
+    report["reports"]["qcfs_ann"] = spec.out + "/qcfs_ann.json";
+    report["reports"]["qcfs_golden"] = spec.out + "/qcfs_golden.json";
+    report["reports"]["qcfs_systemc"] = spec.out + "/qcfs_systemc.json";
+  }
   write_file_atomic(spec.out + "/report.json", report.dump(2) + "\n");
 
   const auto& s = report["scene"];
@@ -218,6 +280,15 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
                   fmt_num(sum["energy_j_snn_arch_crop"], "{:.3e}"), fmt_num(arch_ratio, "{:.4f}")));
   row(fmt::format("cycles, crop {} of view 0 (systemc / rtl)", spec.crop),
       fmt::format("{} / {}", fmt_num(sum["cycles_crop_systemc"], "{:.0f}"), fmt_num(sum["cycles_crop_rtl"], "{:.0f}")));
+  if (qcfs) {
+    // Issue 13: the QCFS model beside the float model (its own ANN, its SNN at T = L).
+    row(fmt::format("QCFS `{}`: PSNR ANN / SNN golden, T={} (dB)", fs_stem(qcfs_model_of(spec)),
+                    fmt_num(sum["qcfs_T"], "{:.0f}")),
+        fmt::format("{} / {}", fmt_num(sum["qcfs_psnr_ann_db"], "{:.2f}"), fmt_num(sum["qcfs_psnr_snn_golden_db"], "{:.2f}")));
+    row("QCFS energy ANN / SNN, paper model / arch model (systemc crop)",
+        fmt::format("{}x / {}x", fmt_num(sum["qcfs_energy_ratio_paper"], "{:.2f}"),
+                    fmt_num(sum["qcfs_energy_ratio_arch"], "{:.4f}")));
+  }
   row("latency per ray (systemc)", fmt_num(sum["latency_s_per_ray_systemc"], "{:.3e}") + " s");
   row(fmt::format("fps at the `{}` clock (systemc)", spec.arch), fmt_num(sum["fps_systemc"], "{:.4g}"));
   row("bit-exact systemc / rtl vs golden", fmt::format("{} / {}", sum["bit_exact_systemc_vs_golden"].get<bool>() ? "yes" : "NO",
@@ -251,6 +322,9 @@ Registrar reg("demo", "the main job: default scene -> shipped model -> SNN -> pr
   sub.add_option("--T", spec->T, "SNN time steps")->capture_default_str()->check(CLI::Range(1, 8191));
   sub.add_option("--t-temp", spec->t_temp, "ETS phase-1 steps")->capture_default_str()->check(CLI::Range(1, 8191));
   sub.add_option("--threads", spec->threads, "render threads")->capture_default_str()->check(CLI::Range(1, 256));
+  sub.add_option("--qcfs-model", spec->qcfs_model,
+                 "QCFS model run beside the float one (default: workloads/models/spheres_qcfs32.safetensors; none: skip)");
+  sub.add_option("--qcfs-T", spec->qcfs_T, "its SNN time steps (default: its levels L)")->check(CLI::Range(1, 8191));
   return [=]() -> int {
     const auto t0 = std::chrono::steady_clock::now();
     if (spec->t_temp > spec->T) fail("demo: --t-temp {} exceeds --T {}", spec->t_temp, spec->T);
