@@ -7,8 +7,10 @@
 # to the T they were converted for). Finished rows are kept (delete runs/X.json or FORCE=1).
 # Usage (from the repository root):
 #   reports/lowT/run.sh [BIN]
-# Environment: DATA (spheres 100x100, generated if absent), VIEWS, CROP, TS, CODINGS,
-#   PROTOCOLS, QCFS ("name=model ..."), WORK, OUT.
+# Environment: DATA (spheres 100x100, generated if absent), DOWNSCALE, SPLIT, VIEWS, CROP, TS,
+#   CODINGS, PROTOCOLS, FLOAT, QCFS ("name=model ..."), INPUT_LAYERS ("spiking direct": the
+#   direct-input first layer, issue 13; method name + "-direct"), ETS ("off on": on converts
+#   with --t-temp T/2, method name + "-ets"), WORK, OUT.
 set -euo pipefail
 BIN=${1:-build/cli/spikenerf}
 DATA=${DATA:-data/spheres100}
@@ -17,6 +19,10 @@ CROP=${CROP:-38,38,8,8}
 TS=${TS:-"4 8 16 32 64 128 256"}
 CODINGS=${CODINGS:-"deterministic poisson"}
 PROTOCOLS=${PROTOCOLS:-"paper ours"}
+DOWNSCALE=${DOWNSCALE:-1}
+SPLIT=${SPLIT:-test}
+INPUT_LAYERS=${INPUT_LAYERS:-spiking}
+ETS=${ETS:-off}
 FLOAT=${FLOAT:-workloads/models/spheres.safetensors}
 QCFS=${QCFS:-"qcfs16=workloads/models/spheres_qcfs16.safetensors qcfs8=workloads/models/spheres_qcfs8.safetensors"}
 W=${WORK:-/tmp/spikenerf_lowT}
@@ -26,22 +32,31 @@ mkdir -p "$W" "$OUT/runs"
 methods="paper=$FLOAT shift=$FLOAT $QCFS"
 for T in $TS; do
   for mm in $methods; do
-    name=${mm%%=*} model=${mm#*=}
-    [ -s "$model" ] || { echo "skip $name: no $model"; continue; }
-    for coding in $CODINGS; do
-      snn="$W/${name}_T${T}_${coding}.snn"
-      extra=()
-      [ "$name" = shift ] && extra=(--bias-shift)
-      for proto in $PROTOCOLS; do
-        rep="$OUT/runs/${name}_T${T}_${coding}_${proto}.json"
-        [ -s "$rep" ] && [ -z "${FORCE:-}" ] && continue
-        [ -s "$snn" ] || "$BIN" convert --model "$model" --data "$DATA" --out "$snn" --T "$T" --coding "$coding" \
-            --seed 0 "${extra[@]}" > "$W/convert.log"
-        if [ "$proto" = paper ]; then opts=(--occupancy off --early-stop off); else opts=(--occupancy on --early-stop on); fi
-        echo "$name T=$T $coding $proto"
-        nice "$BIN" render --backend reference --model "$snn" --ann "$model" --data "$DATA" --split test \
-            --views "$VIEWS" --crop "$CROP" "${opts[@]}" --threads 2 --no-images --quiet --report "$rep.tmp.json"
-        mv "$rep.tmp.json" "$rep"
+    base=${mm%%=*} model=${mm#*=}
+    [ -s "$model" ] || { echo "skip $base: no $model"; continue; }
+    for il in $INPUT_LAYERS; do
+      for ets in $ETS; do
+        name=$base
+        [ "$il" = direct ] && name="$name-direct"
+        tt=$T
+        [ "$ets" = on ] && { name="$name-ets"; tt=$(( T > 1 ? T / 2 : 1 )); }
+        for coding in $CODINGS; do
+          snn="$W/${name}_T${T}_${coding}.snn"
+          extra=(--input-layer "$il" --t-temp "$tt")
+          [ "$base" = shift ] && extra+=(--bias-shift)
+          for proto in $PROTOCOLS; do
+            rep="$OUT/runs/${name}_T${T}_${coding}_${proto}.json"
+            [ -s "$rep" ] && [ -z "${FORCE:-}" ] && continue
+            [ -s "$snn" ] || "$BIN" convert --model "$model" --data "$DATA" --downscale "$DOWNSCALE" --out "$snn" \
+                --T "$T" --coding "$coding" --seed 0 "${extra[@]}" > "$W/convert.log"
+            if [ "$proto" = paper ]; then opts=(--occupancy off --early-stop off); else opts=(--occupancy on --early-stop on); fi
+            echo "$name T=$T $coding $proto"
+            nice "$BIN" render --backend reference --model "$snn" --ann "$model" --data "$DATA" --downscale "$DOWNSCALE" \
+                --split "$SPLIT" --views "$VIEWS" --crop "$CROP" "${opts[@]}" --threads 2 --no-images --quiet \
+                --report "$rep.tmp.json"
+            mv "$rep.tmp.json" "$rep"
+          done
+        done
       done
     done
   done

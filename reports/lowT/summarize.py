@@ -27,7 +27,7 @@ for p in sorted(glob.glob(os.path.join(out, "runs", "*.json"))):
                  "crop": r.get("crop"), "wall_s": r["wall_s"], "model": r["model"]})
 base = {}
 for r in rows:
-    if r["method"] in ("paper", "shift"):
+    if r["method"].split("-")[0] in ("paper", "shift"):
         base[r["protocol"]] = r["ann_psnr_db"]
 for r in rows:
     r["float_ann_psnr_db"] = base.get(r["protocol"])
