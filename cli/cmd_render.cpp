@@ -409,6 +409,7 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
       j["seed"] = si.seed;
       j["ets"] = si.ets;
       j["energy_j"]["snn_paper"] = pe.snn_j;
+      j["ops"]["mac_direct"] = c.mac;  // a direct input layer's MACs (issue 13), 0 without one
       j["energy_ratio_paper"] = pe.ratio;
       j["mean_t_actual"] = st.samples_evaluated ? static_cast<double>(st.t_actual_sum) / st.samples_evaluated : 0.0;
       j["psnr_vs_ann_db"] = nullptr;

@@ -22,7 +22,7 @@ for p in sorted(glob.glob(os.path.join(out, "runs", "*.json"))):
     rows.append({"method": method, "T": int(t[1:]), "coding": coding, "protocol": proto,
                  "psnr_db": r["psnr_db"], "ann_psnr_db": r["ann"]["psnr_db"],
                  "energy_ratio_paper": r["energy_ratio_paper"], "ac": r["ops"]["ac"],
-                 "mac_ann": r["ops"]["mac_ann"], "mac": r["ops"].get("mac", 0),
+                 "mac_ann": r["ops"]["mac_ann"], "mac_direct": r.get("counters", {}).get("mac", 0),
                  "samples_evaluated": r["samples"]["evaluated"], "views": r.get("views"),
                  "crop": r.get("crop"), "wall_s": r["wall_s"], "model": r["model"]})
 base = {}
