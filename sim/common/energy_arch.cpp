@@ -121,6 +121,7 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
   x.psum.bits = 32, x.psum.bytes = 4;
   x.adds = static_cast<double>(c.ac);
   x.neuron_updates = static_cast<double>(c.bias_add);
+  x.direct_macs = static_cast<double>(c.mac);
   x.rng_calls = static_cast<double>(c.rng_calls);
   for (const auto& net : p.nets)
     if (c.rng_calls == 0 && net.consts.coding == isa::Coding::DETERMINISTIC)
@@ -195,6 +196,9 @@ ArchEnergy snn_price(const SnnAccesses& x, const isa::Program& p, const arch::Ar
   // (the reset subtract is the compare's result).
   pc["ac_lanes"] = x.adds * t.add_j(kPsumBits) + x.neuron_updates * (t.add_j(a.vmem_bits) + t.cmp_j(a.vmem_bits));
   pc["encoder"] = x.rng_calls * (t.rng_hash.energy_j + t.cmp_j(32)) + x.det_encodes * t.add_j(32);
+  // Direct input layer (issue 13): one weight_bits multiply, a 64-bit accumulate and one weight
+  // read per MAC of the host-side first layer (Counters::mac; 0 without one).
+  pc["direct_macs"] = x.direct_macs * (t.mult_j(a.weight_bits) + t.add_j(64) + k * a.weight_bits * bits_read(t, a.weight_sram));
   // Spikes: FIFO write + read of the address, then `links` router hops to reach every core.
   const uint64_t fifo_bytes = uint64_t{a.spike_fifo.depth} * kSpikeAddrBits / 8;
   pc["spike_fifo"] = x.spikes * (t.rf_write_j(kSpikeAddrBits, fifo_bytes) + t.rf_read_j(kSpikeAddrBits, fifo_bytes));
