@@ -50,6 +50,9 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
   sub.add_option("--grid-res", sp->grid_res, "occupancy grid cells per axis")->capture_default_str()->check(CLI::Range(1, 512));
   sub.add_option("--aabb", sp->aabb, "occupancy grid covers [-A, A]^3")->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--grid-warmup", sp->grid_warmup, "iterations before the grid starts skipping")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub.add_option("--grid-dilate", sp->grid_dilate, "dilate the occupancy grid by this many cells (keeps sub-cell structures sampled)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  sub.add_option("--grid-from", sp->grid_from, "use this model's occupancy grid (same res and AABB) instead of all cells until --grid-warmup");
+  auto* sbias = sub.add_option("--sigma-bias-init", sp->sigma_bias_init, "initial bias of a new model's density output (default: the PyTorch-style init)");
   sub.add_flag("--no-grid", *no_grid, "do not use an occupancy grid");
   sub.add_option("--eval-views", sp->eval_views, "evaluate on the first N val/test views (-1: all)")->capture_default_str();
   sub.add_flag("--quiet", *quiet, "no progress bar");
@@ -63,6 +66,9 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
                       s.iters, s.seed, s.batch_rays, s.n_coarse, s.n_fine, *downscale, s.lr, s.lr_final, s.threads);
     cl += fmt::format(" --alpha-init {} --alpha-reg {} --grid-res {} --aabb {} --grid-warmup {} --eval-views {}",
                       s.alpha_init, s.alpha_reg, s.grid_res, s.aabb, s.grid_warmup, s.eval_views);
+    if (s.grid_dilate > 0) cl += fmt::format(" --grid-dilate {}", s.grid_dilate);
+    if (!s.grid_from.empty()) cl += " --grid-from " + s.grid_from;
+    if (sbias->count() > 0) cl += fmt::format(" --sigma-bias-init {}", s.sigma_bias_init);
     if (s.relu_feature) cl += " --relu-feature";
     if (!s.use_grid) cl += " --no-grid";
     if (!s.resume.empty()) cl += " --resume " + s.resume;

@@ -135,3 +135,31 @@ TEST(NerfVolrend, GridDropsSamplesAndKeepsDeltas) {
   const float out[3] = {2.f, 0.f, 0.f};
   EXPECT_FALSE(g.occupied(out));
 }
+
+TEST(NerfVolrend, EstimatorDilatesTheBinaryGridByABoxOfCells) {
+  // Two cells above the threshold, one inside and one in a corner: with dilate = 1 the binary
+  // grid holds exactly the cells within one cell of either along every axis (3³ + 2³ = 35).
+  OccupancyGrid g(8, {-1, -1, -1}, {1, 1, 1}, false);
+  const int a[3] = {3, 3, 3}, b[3] = {0, 0, 7};
+  auto id = [](const int* p) { return static_cast<uint32_t>((p[0] * 8 + p[1]) * 8 + p[2]); };
+  for (int dil : {0, 1, 2}) {
+    OccupancyEstimator e(g, 1);
+    e.threshold = 0.01f;
+    e.dilate = dil;
+    e.update({id(a), id(b), 100}, {1.f, 0.5f, 0.005f});  // cell 100 stays below the threshold
+    size_t n = 0;
+    for (int x = 0; x < 8; ++x)
+      for (int y = 0; y < 8; ++y)
+        for (int z = 0; z < 8; ++z) {
+          const int p[3] = {x, y, z};
+          auto near = [&](const int* q) {
+            return std::abs(x - q[0]) <= dil && std::abs(y - q[1]) <= dil && std::abs(z - q[2]) <= dil;
+          };
+          const bool want = near(a) || near(b);
+          EXPECT_EQ(e.grid.occ[id(p)] != 0, want) << "dilate " << dil << " cell " << x << "," << y << "," << z;
+          n += want;
+        }
+    EXPECT_EQ(n, dil == 0 ? 2u : dil == 1 ? 35u : 125u + 27u - 4u);  // the two 5³ and 3³ boxes share 2·2·1 cells
+    EXPECT_EQ(e.value[100], 0.005f);  // dilation changes the binary grid, never the estimate
+  }
+}

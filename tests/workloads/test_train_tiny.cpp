@@ -34,17 +34,18 @@ train::TrainSpec tiny_spec() {
   s.progress = false;
   return s;
 }
-// spheres at 32×32 written to tmpdir()/name and loaded (train + val).
-train::TrainData spheres32(const std::string& name, int n_train, int n_val) {
+// spheres at res×res written to tmpdir()/name and loaded (train + val).
+train::TrainData spheres(const std::string& name, int res, int n_train, int n_val) {
   const std::string dir = tmpdir() + "/" + name;
   dataset::DatasetSpec ds;
-  ds.res = 32;
+  ds.res = res;
   ds.n_train = n_train;
   ds.n_val = n_val;
   ds.n_test = 0;
   dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
   return train::load_train_data(dir, 1, false);
 }
+train::TrainData spheres32(const std::string& name, int n_train, int n_val) { return spheres(name, 32, n_train, n_val); }
 }  // namespace
 
 TEST(TrainTiny, SpheresLossFallsFiveTimesAndValPsnrAbove20dB) {
@@ -64,14 +65,7 @@ TEST(TrainTiny, SpheresLossFallsFiveTimesAndValPsnrAbove20dB) {
 }
 
 TEST(TrainTiny, ResumeContinuesFromCheckpoint) {
-  const std::string dir = tmpdir() + "/spheres16";
-  dataset::DatasetSpec ds;
-  ds.res = 16;
-  ds.n_train = 10;
-  ds.n_val = 1;  // the loader rejects an empty split
-  ds.n_test = 0;
-  dataset::write_dataset(*scenes::make_scene("spheres"), dir, ds);
-  const auto data = train::load_train_data(dir, 1, false);
+  const auto data = spheres("spheres16", 16, 10, 1);  // one val view: the loader rejects an empty split
   auto s = tiny_spec();
   s.iters = 40;
   s.batch_rays = 128;
@@ -148,4 +142,50 @@ TEST(TrainTiny, QcfsFineTuneFromAFloatModel) {
     }
   EXPECT_GT(r.val.mean_psnr, f.val.mean_psnr - 3.0) << "float " << f.val.mean_psnr << " dB, QCFS " << r.val.mean_psnr;
   EXPECT_EQ(m.provenance.at("init_from").get<std::string>(), fp);
+}
+
+TEST(TrainTiny, GridFromAndSigmaBiasInit) {
+  const auto data = spheres("spheres16g", 16, 10, 1);
+  auto s = tiny_spec();
+  s.iters = 4;
+  s.batch_rays = 128;
+  s.threads = 1;
+  s.eval_views = 0;
+  s.grid_warmup = 100;  // never reached: the prior grid is used throughout
+  // A prior whose occupied cells are the half x < 0 of the AABB: every ray still samples, but
+  // fewer points than Nc; an empty prior leaves no sample at all.
+  const auto base = train::train(data, s);
+  for (const bool empty : {false, true}) {
+    nerf::Model pm = base.model;
+    pm.grid = nerf::OccupancyGrid(s.grid_res, {-s.aabb, -s.aabb, -s.aabb}, {s.aabb, s.aabb, s.aabb}, false);
+    if (!empty)
+      for (size_t c = 0; c < pm.grid->n_cells() / 2; ++c) pm.grid->occ[c] = 1;
+    const std::string p = tmpdir() + (empty ? "/prior_empty.safetensors" : "/prior_half.safetensors");
+    nerf::save_model(p, pm);
+    auto g = s;
+    g.grid_from = p;
+    const auto r = train::train(data, g);
+    for (const auto& h : r.history) {
+      if (empty) {
+        EXPECT_EQ(h.samples_per_ray, 0.0) << "iteration " << h.iter;
+      } else {
+        EXPECT_GT(h.samples_per_ray, 1.0) << "iteration " << h.iter;
+        EXPECT_LT(h.samples_per_ray, 0.9 * s.n_coarse) << "iteration " << h.iter << ": the prior grid was not used";
+      }
+    }
+  }
+  auto bad = s;
+  bad.grid_from = tmpdir() + "/prior_half.safetensors";
+  bad.grid_res = 32;
+  EXPECT_THROW(train::train(data, bad), Error);
+
+  // --sigma-bias-init sets the density bias of a new model; a bias that leaves raw σ < 0 at every
+  // sample gives no gradient anywhere, and the trainer says so instead of training a dead net.
+  auto b = s;
+  b.lr = b.lr_final = 1e-7f;
+  b.sigma_bias_init = 0.25f;
+  const auto rb = train::train(data, b);
+  EXPECT_NEAR(rb.model.coarse.sigma.b[0], 0.25f, 1e-5f);
+  b.sigma_bias_init = -50.f;
+  EXPECT_THROW(train::train(data, b), Error);
 }

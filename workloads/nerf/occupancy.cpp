@@ -67,6 +67,29 @@ void OccupancyEstimator::update(const std::vector<uint32_t>& cells, const std::v
     v = std::max(v * decay, std::isfinite(sd[i]) ? sd[i] : 1e30f);
     grid.occ[cells[i]] = v > threshold ? 1 : 0;
   }
+  if (dilate > 0) rebuild();
+}
+
+void OccupancyEstimator::rebuild() {
+  if (dilate < 0) fail("occupancy grid: dilate {} (expected >= 0)", dilate);
+  const size_t r = static_cast<size_t>(grid.res);
+  std::vector<uint8_t> a(grid.n_cells()), b(grid.n_cells());
+  for (size_t c = 0; c < a.size(); ++c) a[c] = value[c] > threshold ? 1 : 0;
+  // Separable box dilation: a running max along x, then y, then z.
+  const size_t stride[3] = {r * r, r, 1};
+  const long d = dilate;
+  for (int axis = 0; axis < 3; ++axis) {
+    const size_t s = stride[axis];
+    for (size_t c = 0; c < a.size(); ++c) {
+      const long i = static_cast<long>((c / s) % r);
+      const long lo = std::max(0L, i - d), hi = std::min(static_cast<long>(r) - 1, i + d);
+      uint8_t v = 0;
+      for (long j = lo; j <= hi && !v; ++j) v = a[static_cast<size_t>(static_cast<long>(c) + (j - i) * static_cast<long>(s))];
+      b[c] = v;
+    }
+    std::swap(a, b);
+  }
+  grid.occ = std::move(a);
 }
 
 }  // namespace spikenerf::nerf

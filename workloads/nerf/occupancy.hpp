@@ -39,6 +39,11 @@ struct OccupancyEstimator {
   std::vector<float> value;  // per cell, running max of σ·δ_ref
   float decay = 0.95f;
   float threshold = 0.01f;   // on σ·δ_ref, nerfacc's occ_thre
+  // The binary grid is (value > threshold) dilated by this many cells along each axis (a
+  // (2·dilate+1)³ box): cells next to an occupied one stay sampled, so a structure thinner than
+  // a cell, which one random point per cell misses most of the time, keeps its neighbourhood in
+  // training and can regrow into cells it lost (issue 17, the thin scene). 0: no dilation.
+  int dilate = 0;
   std::size_t cursor = 0;         // cells are refreshed in a fixed permuted order, a chunk per update
   std::vector<uint32_t> order;
 
@@ -47,6 +52,8 @@ struct OccupancyEstimator {
   std::vector<uint32_t> next_cells(std::size_t n);
   // Folds a new σ·δ_ref measurement for each cell in `cells` and updates the binary grid.
   void update(const std::vector<uint32_t>& cells, const std::vector<float>& sigma_delta);
+  // Rebuilds the whole binary grid from `value` (threshold, then `dilate`).
+  void rebuild();
 };
 
 }  // namespace spikenerf::nerf

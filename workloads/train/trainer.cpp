@@ -282,6 +282,18 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
   nerf::OccupancyEstimator est(grid0, sp.seed ^ 0x6772696400ull);
   est.decay = sp.grid_decay;
   est.threshold = sp.grid_threshold;
+  if (sp.grid_dilate < 0 || sp.grid_dilate >= sp.grid_res)
+    fail("train: --grid-dilate {} (expected 0 .. grid res - 1 = {})", sp.grid_dilate, sp.grid_res - 1);
+  est.dilate = sp.grid_dilate;
+  std::optional<nerf::OccupancyGrid> prior;
+  if (!sp.grid_from.empty()) {
+    const auto pm = nerf::load_model(sp.grid_from);
+    if (!pm.grid) fail("train: --grid-from {}: the model has no occupancy grid", sp.grid_from);
+    if (pm.grid->res != grid0.res || pm.grid->lo != grid0.lo || pm.grid->hi != grid0.hi)
+      fail("train: --grid-from {}: grid {}^3 over [{}, {}] differs from --grid-res {} --aabb {}", sp.grid_from,
+           pm.grid->res, pm.grid->lo[0], pm.grid->hi[0], sp.grid_res, sp.aabb);
+    prior = *pm.grid;
+  }
   if (!sp.resume.empty() && !sp.init.empty()) fail("train: give --resume or --init, not both");
   if (sp.act != "" && sp.act != "relu" && sp.act != "qcfs") fail("train: --act '{}' (expected relu or qcfs)", sp.act);
   if (sp.act == "qcfs" && (sp.levels < 1 || sp.levels > nerf::kMaxLevels))
@@ -321,6 +333,10 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     cfg.relu_feature = sp.relu_feature;
     m.coarse = nerf::make_network(cfg, m.pe, sp.alpha_init, sp.seed);
     if (sp.n_fine > 0) m.fine = nerf::make_network(cfg, m.pe, sp.alpha_init, sp.seed + 1);
+    if (!std::isnan(sp.sigma_bias_init)) {
+      m.coarse.sigma.b.setConstant(sp.sigma_bias_init);
+      if (m.fine) m.fine->sigma.b.setConstant(sp.sigma_bias_init);
+    }
   }
   nlohmann::json lambda_init;
   if (sp.act == "relu" || sp.act == "qcfs") {
@@ -426,7 +442,7 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     const bool use_grid = sp.use_grid && it >= sp.grid_warmup;
     if (sp.use_grid && it == sp.grid_warmup) update_grid(it, true);
     else if (use_grid && it % sp.grid_every == 0) update_grid(it, false);
-    const nerf::OccupancyGrid* grid = use_grid ? &est.grid : nullptr;
+    const nerf::OccupancyGrid* grid = use_grid ? &est.grid : (sp.use_grid && prior ? &*prior : nullptr);
 
     parallel_for(T, sp.batch_rays, [&](int th, int a, int b) {
       Work& w = work[static_cast<size_t>(th)];
@@ -482,6 +498,12 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
       sc += w.samples_c;
       sf += w.samples_f;
     }
+    // σ = max(0, raw σ): if no sample of the first batch has raw σ > 0, no weight gets a
+    // gradient (colours are weighted by σ too) and the net stays where it started.
+    if (it == start_iter && sp.init.empty() && sp.resume.empty() && sc > 0 && gsum_c.sigma.W.squaredNorm() == 0.f &&
+        gsum_c.sigma.b.squaredNorm() == 0.f)
+      fail("train: iteration {}: no sample of {} has density > 0 (raw σ < 0 everywhere, so nothing gets a gradient); "
+           "start the σ bias above 0 with --sigma-bias-init (e.g. 0.1) or use another --seed", it + 1, sc);
     alpha_reg_loss(m.coarse.alpha, sp.alpha_reg, &gsum_c.alpha);
     adam_step(m.coarse, gsum_c, gsum_c.alpha, adam_c, sp, lr, it + 1);
     if (m.fine) {

@@ -9,6 +9,7 @@
 #include "workloads/nerf/occupancy.hpp"
 
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -47,6 +48,14 @@ struct TrainSpec {
   int grid_chunks = 16;     // a full refresh takes this many updates
   float grid_decay = 0.7f;
   float grid_threshold = 0.01f;  // on σ·δ_ref, δ_ref = (far-near)/n_coarse
+  int grid_dilate = 0;      // the binary grid is dilated by this many cells (OccupancyEstimator::dilate)
+  // A model file whose occupancy grid (same res and AABB) is used instead of "every cell
+  // occupied" for the first `grid_warmup` iterations; empty: none.
+  std::string grid_from;
+  // A new model's σ output bias; NaN keeps the PyTorch-style init of make_network. A deep net
+  // (the vanilla preset, seed 0) can start with raw σ < 0 at every point: σ = max(0, raw) then
+  // has no gradient anywhere and the net never learns (the trainer stops with an error).
+  float sigma_bias_init = std::numeric_limits<float>::quiet_NaN();
   // checkpoints
   std::string checkpoint;   // path; empty: none
   int checkpoint_every = 1000;
