@@ -165,6 +165,8 @@ TEST(TrainTiny, GridFromAndSigmaBiasInit) {
     auto g = s;
     g.grid_from = p;
     const auto r = train::train(data, g);
+    ASSERT_TRUE(r.model.grid.has_value());
+    EXPECT_EQ(r.model.grid->occ, pm.grid->occ) << "the file must store the grid its training sampled with";
     for (const auto& h : r.history) {
       if (empty) {
         EXPECT_EQ(h.samples_per_ray, 0.0) << "iteration " << h.iter;

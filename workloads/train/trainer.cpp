@@ -416,8 +416,14 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     est.update(cells, sd);
   };
 
+  // The grid a file stores is the one the last iteration sampled with: the estimator's, or
+  // before --grid-warmup the --grid-from prior (or every cell), so rendering the file skips
+  // exactly what training skipped.
+  auto used_grid = [&](int iters_done) -> const nerf::OccupancyGrid& {
+    return iters_done > sp.grid_warmup || !prior ? est.grid : *prior;
+  };
   auto save_checkpoint = [&](int it) {
-    m.grid = est.grid;
+    m.grid = used_grid(it);
     m.provenance = {{"command_line", sp.command_line}, {"seed", sp.seed}, {"iterations", it}, {"checkpoint", true}};
     nerf::save_model(sp.checkpoint, m);
     st::File f;
@@ -542,7 +548,7 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     res.first_loss += res.history[i].loss / static_cast<double>(k);
     res.last_loss += res.history[nh - 1 - i].loss / static_cast<double>(k);
   }
-  m.grid = sp.use_grid ? std::optional<nerf::OccupancyGrid>(est.grid) : std::nullopt;
+  m.grid = sp.use_grid ? std::optional<nerf::OccupancyGrid>(used_grid(sp.iters)) : std::nullopt;
 
   nlohmann::json prov{{"command_line", sp.command_line},
                       {"seed", sp.seed},
