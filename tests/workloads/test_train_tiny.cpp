@@ -173,6 +173,7 @@ TEST(TrainTiny, GridFromAndSigmaBiasInit) {
       } else {
         EXPECT_GT(h.samples_per_ray, 1.0) << "iteration " << h.iter;
         EXPECT_LT(h.samples_per_ray, 0.9 * s.n_coarse) << "iteration " << h.iter << ": the prior grid was not used";
+        EXPECT_DOUBLE_EQ(h.occupied, 0.5) << "iteration " << h.iter << ": the progress line reports another grid";
       }
     }
   }

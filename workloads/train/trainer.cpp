@@ -524,7 +524,7 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     s.loss = m.fine ? loss_f : loss_c;
     s.psnr = -10.0 * std::log10(std::max(s.loss, 1e-12));
     s.samples_per_ray = static_cast<double>(sc + sf) / sp.batch_rays;
-    s.occupied = grid ? est.grid.fraction_occupied() : 1.0;
+    s.occupied = grid ? grid->fraction_occupied() : 1.0;
     s.lr = lr;
     res.history.push_back(s);
     if (on_iter) on_iter(s);
