@@ -59,6 +59,7 @@ module snpu_core #(
   input  logic [Sw-1:0]             neg2_i,
   input  logic [Sw-1:0]             neg3_i,
   // Status of the step.
+  output logic                      scan_o,         // reads vec*/neg* this cycle
   output logic                      busy_o,
   output logic                      last_o,         // the step's last busy cycle
   output logic                      first_chunk_add_o,  // a spike's adds, in chunk 0
@@ -114,8 +115,12 @@ module snpu_core #(
   logic [1:0]  sc_seg, sc_cur_seg;
   logic [15:0] sc_idx, sc_cur_pos;
 
+  logic scan;  // the scanner's result is used this cycle (the spike buffer reads for it)
+  assign scan   = st_q == CsChunk || (st_q == CsSpk && hi_q == 16'd0);
+  assign scan_o = scan;
+
   snpu_spike_scan #(.Sw (Sw)) u_scan (
-    .en_i        (st_q == CsChunk || (st_q == CsSpk && hi_q == 16'd0)),
+    .en_i        (scan),
     .n_src_i     (n_src_i),
     .begin_i     (src_begin_i),
     .n_i         (src_n_i),

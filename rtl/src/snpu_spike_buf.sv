@@ -2,7 +2,8 @@
 // vector of every IF layer (docs/isa.md: sin[i], s[l][o]). During a layer step the router
 // delivers the layer's spikes one by one into a staging vector; the step's last cycle commits
 // it as s[l] of the sample, so a layer reads its sources' spikes of the same step and never a
-// half-written vector. Reads: the four source-segment vectors of the current sample.
+// half-written vector. Reads: the four source-segment vectors of the current sample, in the
+// cycles in which a core's scanner uses them.
 module snpu_spike_buf #(
   parameter int MaxP   = 64,
   parameter int MaxL   = 8,
@@ -33,6 +34,7 @@ module snpu_spike_buf #(
   input  logic                    commit_i,
   input  logic [Lw-1:0]           commit_l_i,
   // Source vectors of sample p for the current layer's segments.
+  input  logic                    rd_en_i,        // a core's scanner reads them this cycle
   input  logic [3:0]              src_kind_i,     // per segment: 0 input, 1 IF layer
   input  logic [3:0][Lw-1:0]      src_layer_i,
   output logic [Sw-1:0]           vec0_o,
@@ -60,13 +62,18 @@ module snpu_spike_buf #(
 
   // The group of ELanes encoder results merged into the sample's input word.
   logic [MaxIn-1:0] fire_w, neg_w;
+  // Formed only in the cycles that write it.
   always_comb begin
-    fire_w = in_rd(in_fire_q[p_i], in_valid_q[p_i]);
-    neg_w  = in_rd(in_neg_q[p_i], in_valid_q[p_i]);
-    for (int e = 0; e < ELanes; e++) begin
-      if (enc_valid_i[e] && (32'(enc_i0_i) + 32'(e)) < MaxIn) begin
-        fire_w[Iw'(32'(enc_i0_i) + 32'(e))] = enc_fire_i[e];
-        neg_w[Iw'(32'(enc_i0_i) + 32'(e))]  = enc_neg_i[e];
+    fire_w = '0;
+    neg_w  = '0;
+    if (enc_we_i) begin
+      fire_w = in_rd(in_fire_q[p_i], in_valid_q[p_i]);
+      neg_w  = in_rd(in_neg_q[p_i], in_valid_q[p_i]);
+      for (int e = 0; e < ELanes; e++) begin
+        if (enc_valid_i[e] && (32'(enc_i0_i) + 32'(e)) < MaxIn) begin
+          fire_w[Iw'(32'(enc_i0_i) + 32'(e))] = enc_fire_i[e];
+          neg_w[Iw'(32'(enc_i0_i) + 32'(e))]  = enc_neg_i[e];
+        end
       end
     end
   end
@@ -107,13 +114,16 @@ module snpu_spike_buf #(
     end
   end
 
+  // Read only in the cycles in which a core's scanner uses them (rd_en_i); 0 otherwise.
   logic [Sw-1:0] vec [4];
   logic [Sw-1:0] neg [4];
   always_comb begin
     for (int s = 0; s < 4; s++) begin
       vec[s] = '0;
       neg[s] = '0;
-      if (src_kind_i[s]) begin
+      if (!rd_en_i) begin
+        // no reader this cycle
+      end else if (src_kind_i[s]) begin
         if (spk_valid_q[32'(p_i) * MaxL + 32'(src_layer_i[s])]) begin
           vec[s] = Sw'(spk_q[32'(p_i) * MaxL + 32'(src_layer_i[s])]);
         end

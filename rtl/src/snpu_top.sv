@@ -79,7 +79,7 @@ module snpu_top #(
   logic [NCores-1:0]        link_busy;
   logic [2:0]               core_n_src;
   logic [3:0][15:0]         core_src_begin, core_src_n, core_src_row;
-  logic [NCores-1:0]        core_busy, core_last, core_add0, core_pop;
+  logic [NCores-1:0]        core_busy, core_last, core_add0, core_pop, core_scan;
   logic [NCores-1:0][15:0]  core_n_wb, core_n_sat, core_n_fire, core_st_wf, core_st_bank;
   logic [NCores-1:0][15:0]  core_st_fifo, core_st_drain, core_fired, core_head;
   logic [NCores*NEts*48-1:0] core_ets_state;   // core c, port e (the lane ets_lane)
@@ -201,6 +201,7 @@ module snpu_top #(
     .dlv_idx_i    (dlv_idx),
     .commit_i     (sb_commit),
     .commit_l_i   (sb_commit_l),
+    .rd_en_i      (core_scan != '0),
     .src_kind_i   (sb_src_kind),
     .src_layer_i  (sb_src_layer),
     .vec0_o       (vec0),
@@ -287,6 +288,7 @@ module snpu_top #(
       .neg1_i            (neg1),
       .neg2_i            (neg2),
       .neg3_i            (neg3),
+      .scan_o            (core_scan[c]),
       .busy_o            (core_busy[c]),
       .last_o            (core_last[c]),
       .first_chunk_add_o (core_add0[c]),
