@@ -338,19 +338,27 @@ module snpu_ctrl #(
 
   // ETS: the observed neuron n of layer l lives in core n / n_c, chunk (n mod n_c) / lanes,
   // lane (n mod n_c) mod lanes (divisions by small runtime values, once at issue).
-  logic [15:0] ets_n, ets_j;
+  logic [15:0] ets_n, ets_j;  // ets_j: n mod n_c, formed in the issue of an ETS (the sequencer)
   assign ets_n = 16'(instr[7:0]);
-  assign ets_j = ets_n - 16'((32'(ets_n) / 32'(l_nc)) * 32'(l_nc));
 
   logic [NEts-1:0]       ets_lane_ok;
   logic [NEts-1:0][15:0] ets_p;
+  // Formed only in StEts, the one state that uses them (0 otherwise: no lane is stepped and the
+  // vmem ports see no lane, ets_lane_o).
   always_comb begin
     for (int e = 0; e < NEts; e++) begin
-      ets_lane_ok[e] = 32'(e) < 32'(etslanes) && 32'(eg_q) + 32'(e) < 32'(n_rays);
-      ets_p[e]       = 16'((32'(eg_q) + 32'(e)) * 32'(spr) + 32'(ek_q));
-      ets_vaddr_o[e] = VAw'(core_vbase_o + 32'(ets_p[e]) * 32'(l_chunks) + 32'(ech_q));
-      ets_delta_o[e] = delta_q[Pw'(ets_p[e])];
-      ets_active_o[e] = ets_lane_ok[e] && active_q[Pw'(ets_p[e])];
+      ets_lane_ok[e]  = 1'b0;
+      ets_p[e]        = '0;
+      ets_vaddr_o[e]  = '0;
+      ets_delta_o[e]  = '0;
+      ets_active_o[e] = 1'b0;
+      if (st_q == StEts) begin
+        ets_lane_ok[e] = 32'(e) < 32'(etslanes) && 32'(eg_q) + 32'(e) < 32'(n_rays);
+        ets_p[e]       = 16'((32'(eg_q) + 32'(e)) * 32'(spr) + 32'(ek_q));
+        ets_vaddr_o[e] = VAw'(core_vbase_o + 32'(ets_p[e]) * 32'(l_chunks) + 32'(ech_q));
+        ets_delta_o[e] = delta_q[Pw'(ets_p[e])];
+        ets_active_o[e] = ets_lane_ok[e] && active_q[Pw'(ets_p[e])];
+      end
     end
   end
 
@@ -369,6 +377,7 @@ module snpu_ctrl #(
     ec_d     = ec_q;
     el_d     = el_q;
     active_d = active_q;
+    ets_j    = '0;
     clr      = 1'b0;
     tact_we  = 1'b0;
     enc_we   = 1'b0;
@@ -429,6 +438,7 @@ module snpu_ctrl #(
           OpEts: begin
             lay_d = lay_sel;
             ec_d  = 6'(32'(ets_n) / 32'(l_nc));
+            ets_j = ets_n - 16'((32'(ets_n) / 32'(l_nc)) * 32'(l_nc));
             ech_d = 16'(32'(ets_j) / 32'(lanes));
             el_d  = 6'(32'(ets_j) % 32'(lanes));
             eg_d  = '0;
