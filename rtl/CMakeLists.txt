@@ -37,7 +37,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   # the regression and a NeRF crop (checked at run time).
   set(SNPU_PARAMS
     NCores=${_cores} NLanes=${_lanes} ELanes=${_enc} NEts=${_ets} MaxD=${_maxd} MaxLinks=16
-    MaxP=${_packet} MaxL=16 MaxIn=128 MaxN=256 MaxCode=256 WDepth=16384 BDepth=256 VDepth=16384)
+    MaxP=${_packet} MaxL=16 MaxIn=256 MaxN=256 MaxCode=256 WDepth=16384 BDepth=256 VDepth=16384)
   if(SPIKENERF_RTL_COVERAGE)
     set(_cov true)
   else()
