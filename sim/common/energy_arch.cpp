@@ -222,15 +222,17 @@ ArchEnergy snn_price(const SnnAccesses& x, const isa::Program& p, const arch::Ar
 ArchEnergy snn_arch_energy(const Counters& c, const isa::Program& p, const arch::ArchSpec& a,
                            const arch::EnergyTable& t) {
   ArchEnergy e = snn_price(snn_event_accesses(c, p, a), p, a, t);
-  // Synaptic energy per layer: its ACs (weight read, add, psum register) and the spikes it emits.
+  // Synaptic energy per layer: its ACs (weight read, add, psum register) and the spikes it emits
+  // (FIFO, router), priced by the same rows as the totals: one AC's and one spike's accesses.
   const size_t L = std::max(c.ac_per_layer.size(), c.spikes_per_layer.size());
   e.per_layer.assign(L, 0.0);
-  const double links = arch::broadcast_links(a.router.topology, a.cores);
-  const uint64_t fifo_bytes = uint64_t{a.spike_fifo.depth} * kSpikeAddrBits / 8;
-  const double per_ac = a.weight_bits * bits_read(t, a.weight_sram) + t.add_j(kPsumBits) + t.rf_read_j(kPsumBits, 4) +
-                        t.rf_write_j(kPsumBits, 4);
-  const double per_spike = t.rf_write_j(kSpikeAddrBits, fifo_bytes) + t.rf_read_j(kSpikeAddrBits, fifo_bytes) +
-                           links * t.router_hop.energy_j;
+  SnnAccesses one_ac, one_spike;
+  one_ac.weight_rd = a.weight_bits;
+  one_ac.psum.reads = one_ac.psum.writes = 1;
+  one_ac.adds = 1;
+  one_spike.spikes = 1;
+  const double per_ac = snn_price(one_ac, p, a, t).dynamic_j;
+  const double per_spike = snn_price(one_spike, p, a, t).dynamic_j;
   for (size_t l = 0; l < L; ++l) {
     if (l < c.ac_per_layer.size()) e.per_layer[l] += static_cast<double>(c.ac_per_layer[l]) * per_ac;
     if (l < c.spikes_per_layer.size()) e.per_layer[l] += static_cast<double>(c.spikes_per_layer[l]) * per_spike;

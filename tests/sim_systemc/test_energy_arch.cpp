@@ -184,3 +184,19 @@ TEST(AnnTiled, EdgeTiles) {
   EXPECT_EQ(x.weight_rd, 16.0 * (2 * 2 * 30 + 2 * 30 * 4));
   EXPECT_EQ(x.act_rd, 16.0 * (17 * 2 * 2 + 17 * 30 * 1));
 }
+
+// The per-layer synaptic energy adds up to the totals' synaptic rows when a run has nothing else
+// that those rows charge (no input spikes): ACs' weight reads, adds and psum register, and the
+// spikes' FIFO and router.
+TEST(EnergyArch, PerLayerSumsToTheSynapticRows) {
+  Counters c;
+  c.ac_per_layer = {300, 200};
+  c.spikes_per_layer = {0, 7};
+  c.ac = 500, c.weight_reads = 500, c.spikes = 7;
+  const ArchEnergy e = snn_arch_energy(c, two_layer(), arch::load_arch_named("default"), arch::load_energy_named("45nm"));
+  const auto& pc = e.per_component;
+  const double rows = pc.at("weight_sram") + pc.at("registers") + pc.at("ac_lanes") + pc.at("spike_fifo") + pc.at("router");
+  ASSERT_EQ(e.per_layer.size(), 2u);
+  EXPECT_GT(e.per_layer[1], 0.0);
+  EXPECT_NEAR(e.per_layer[0] + e.per_layer[1], rows, rows * 1e-12);
+}
