@@ -40,12 +40,14 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
   sub.add_option("--checkpoint-every", sp->checkpoint_every, "iterations between checkpoints")->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--alpha-init", sp->alpha_init, "initial TCL clip value α (600 synthetic, 100 real)")->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--alpha-reg", sp->alpha_reg, "L2 regularisation weight on α")->capture_default_str()->check(CLI::NonNegativeNumber);
-  sub.add_flag("--relu-feature", sp->relu_feature, "ReLU (+TCL) on the feature layer, so every hidden layer is ReLU");
+  sub.add_flag("--relu-feature", sp->relu_feature, "ReLU (+TCL, or QCFS with --act qcfs) on the feature layer, so every hidden layer is clipped; with --init of a folded model the linear feature layer is unfolded first (same function on the init samples)");
   sub.add_option("--act", sp->act, "hidden activation: relu (ReLU + TCL) or qcfs (quantisation-clip-floor-shift with --levels; default: the --init/--resume model's, relu for a new model)")
       ->check(CLI::IsMember({"relu", "qcfs"}));
   sub.add_option("--levels", sp->levels, "QCFS levels L (with --act qcfs): h = (λ/L)·clip(floor(z·L/λ + ½), 0, L)")->check(CLI::Range(1, nerf::kMaxLevels));
   sub.add_option("--lambda-init-pct", sp->lambda_init_pct, "QCFS λ starts at this percentile of the layer's positive activations")
       ->capture_default_str()->check(CLI::Range(1.0, 100.0));
+  sub.add_option("--lambda-init-rays", sp->lambda_init_rays, "training rays whose samples set the QCFS λ start and the --relu-feature unfold offsets")
+      ->capture_default_str()->check(CLI::Range(1, 1 << 20));
   sub.add_option("--init", sp->init, "fine-tune: start from this model's weights and occupancy grid (fresh optimiser, iteration 0)");
   sub.add_option("--grid-res", sp->grid_res, "occupancy grid cells per axis")->capture_default_str()->check(CLI::Range(1, 512));
   sub.add_option("--aabb", sp->aabb, "occupancy grid covers [-A, A]^3")->capture_default_str()->check(CLI::PositiveNumber);
@@ -75,6 +77,7 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
     if (!s.init.empty()) cl += " --init " + s.init;
     if (!s.act.empty()) cl += " --act " + s.act;
     if (s.act == "qcfs") cl += fmt::format(" --levels {} --lambda-init-pct {}", s.levels, s.lambda_init_pct);
+    if (s.lambda_init_rays != train::TrainSpec{}.lambda_init_rays) cl += fmt::format(" --lambda-init-rays {}", s.lambda_init_rays);
     s.command_line = cl;
     const auto data_ = train::load_train_data(*data, *downscale, s.eval_test);
     const auto r = train::train(data_, s);

@@ -91,10 +91,10 @@ Probe probe(const ir::SnnModel& snn, const Eigen::MatrixXd& want_k, const Eigen:
 
 // small_nerf(width) as a QCFS model with L levels, λ_l at the 90th percentile of the layer's
 // positive ReLU activations on `x` (some units saturate).
-nerf::Model qcfs_small(int L, int width, const Eigen::MatrixXd& x) {
+nerf::Model qcfs_small(int L, int width, const Eigen::MatrixXd& x, bool relu_feature = false) {
   nerf::Model model;
   model.pe = small_pe();
-  model.coarse = small_nerf(false, 11, width);
+  model.coarse = small_nerf(relu_feature, 11, width);
   model.coarse.cfg.levels = L;
   auto relu = model.coarse;
   relu.cfg.levels = 0;
@@ -115,10 +115,13 @@ nerf::Model qcfs_small(int L, int width, const Eigen::MatrixXd& x) {
 
 }  // namespace
 
-TEST(Qcfs, ConvertedSnnAtTEqualsLKeeps95PercentOfEveryHiddenLayerWithinOneLevel) {
+namespace {
+// Converts qcfs_small at T = L = 8 (deterministic) and probes every IF layer against the QCFS
+// ANN; `names` gets the names of the IF layers probed (in order).
+void check_qcfs_conversion(bool relu_feature, std::vector<std::string>& names) {
   const int L = 8, n = 128, width = 8;
   const Eigen::MatrixXd x = grid_inputs(n, L, 5);
-  const nerf::Model model = qcfs_small(L, width, x);
+  const nerf::Model model = qcfs_small(L, width, x, relu_feature);
   passes::ConvertSpec spec;  // the defaults (λ = max, no shift): QCFS must override both
   spec.T = L;
   spec.t_temp = L;
@@ -129,9 +132,17 @@ TEST(Qcfs, ConvertedSnnAtTEqualsLKeeps95PercentOfEveryHiddenLayerWithinOneLevel)
   EXPECT_EQ(snn.meta.at("qcfs").at("levels"), L);
   const auto g = passes::ann_graph(model.coarse, model.pe, "coarse");
   const auto ann = passes::ann_forward(g, x);
+  // The graph's QCFS layers are the trainer's (nerf::forward, float): a wrong λ or a folded
+  // layer shows here, before the SNN is compared with the graph.
+  std::vector<nerf::MatrixXf> hidden;
+  nerf::forward(model.coarse, x.leftCols(9).cast<float>(), x.rightCols(9).cast<float>(), &hidden);
   int checked = 0;
+  size_t h = 0;
   for (size_t k = 0; k < g.net.layers.size(); ++k) {
     if (g.net.layers[k].kind != ir::SnnLayerKind::IF) continue;
+    ASSERT_LT(h, hidden.size());
+    const Eigen::ArrayXXd diff = (ann[k] - hidden[h++].cast<double>()).cwiseAbs().array();
+    EXPECT_LE((diff > 1e-3).count(), diff.size() / 100) << g.net.layers[k].name << ": graph differs from nerf::forward";
     EXPECT_DOUBLE_EQ(snn.nets[0].layers[k].lambda, g.alpha[k]) << g.net.layers[k].name;
     for (int j0 = 0; j0 < g.net.layers[k].n_out; j0 += 4) {
       const int count = std::min(4, g.net.layers[k].n_out - j0);
@@ -150,8 +161,27 @@ TEST(Qcfs, ConvertedSnnAtTEqualsLKeeps95PercentOfEveryHiddenLayerWithinOneLevel)
                   pr.max_err_levels, pr.mean_levels);
       ++checked;
     }
+    names.push_back(g.net.layers[k].name);
   }
-  EXPECT_EQ(checked, 3 * width / 4 + 1);  // three trunk layers of `width` and the 3-wide view layer (one probe)
+  // three trunk layers of `width` (and the feature layer if unfolded), the 3-wide view layer (one probe)
+  EXPECT_EQ(checked, (relu_feature ? 4 : 3) * width / 4 + 1);
+}
+}  // namespace
+
+TEST(Qcfs, ConvertedSnnAtTEqualsLKeeps95PercentOfEveryHiddenLayerWithinOneLevel) {
+  std::vector<std::string> names;
+  check_qcfs_conversion(false, names);
+  EXPECT_EQ(names.size(), 4u);
+}
+
+// The unfolded feature layer (relu_feature, `train --relu-feature`) of a QCFS model stays an IF
+// layer of its own with its trained λ (not folded into the view layer), and converts like the
+// trunk layers: within one level at T = L.
+TEST(Qcfs, UnfoldedFeatureLayerConvertsAsAnIfLayer) {
+  std::vector<std::string> names;
+  check_qcfs_conversion(true, names);
+  ASSERT_EQ(names.size(), 5u);
+  EXPECT_EQ(names[3], "coarse.feature");
 }
 
 // Issue 13, --input-layer direct: the first hidden layer's current W·x + b (analog, on the host)

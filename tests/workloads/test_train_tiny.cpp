@@ -192,3 +192,34 @@ TEST(TrainTiny, GridFromAndSigmaBiasInit) {
   b.sigma_bias_init = -50.f;
   EXPECT_THROW(train::train(data, b), Error);
 }
+
+TEST(UnfoldFeature, KeepsTheFunctionAndClipsTheFeatureLayer) {
+  // A folded (linear feature) tiny network, unfolded into a ReLU + TCL feature layer: every
+  // output is unchanged on the samples it saw, the feature layer gets its own α, and the
+  // offsets are not trivial (some linear features were negative, so a plain ReLU would change it).
+  const nerf::PEConfig pe;
+  auto net = nerf::make_network(nerf::preset("tiny"), pe, 600.f, 21);
+  ASSERT_FALSE(net.cfg.relu_feature);
+  const int n = 64;
+  std::vector<float> x, d;
+  for (int s = 0; s < n; ++s)
+    for (int k = 0; k < 3; ++k) {
+      x.push_back(std::sin(0.37f * static_cast<float>(3 * s + k)));
+      d.push_back(std::cos(0.53f * static_cast<float>(3 * s + k)));
+    }
+  const auto gx = nerf::encode_batch(x.data(), n, pe.lx, pe.identity);
+  const auto gd = nerf::encode_batch(d.data(), n, pe.ld, pe.identity);
+  const auto before = nerf::forward(net, gx, gd);
+  const size_t n_alpha = net.alpha.size();
+  const auto info = train::unfold_feature(net, gx, gd);
+  EXPECT_TRUE(net.cfg.relu_feature);
+  ASSERT_EQ(net.alpha.size(), n_alpha + 1);
+  EXPECT_GT(info["offset_max"].get<double>(), 0.01);
+  std::vector<nerf::MatrixXf> hidden;
+  const auto after = nerf::forward(net, gx, gd, &hidden);
+  EXPECT_LT((after - before).cwiseAbs().maxCoeff(), 1e-4f);
+  const auto& feat = hidden.at(net.trunk.size());
+  EXPECT_GE(feat.minCoeff(), 0.f);
+  EXPECT_LE(feat.maxCoeff(), net.alpha[net.trunk.size()]);
+  EXPECT_THROW(train::unfold_feature(net, gx, gd), Error);  // already unfolded
+}

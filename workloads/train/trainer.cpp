@@ -157,12 +157,10 @@ void get_moments(const st::File& f, const std::string& pre, Network& n, std::vec
   load(pre + ".alpha", a.data(), static_cast<Eigen::Index>(a.size()));
 }
 
-// The QCFS λ of every clipped layer of every network of `m`, from its current weights: the
-// `lambda_init_pct` percentile of the layer's positive activations over the model's own
-// evaluation samples (midpoints, occupancy grid `g`) of `lambda_init_rays` training rays picked
-// by the counter-based hash. Sets α = λ and returns {coarse: [...], fine: [...]}.
-nlohmann::json init_qcfs_lambda(nerf::Model& m, const std::vector<float>& all_o, const std::vector<float>& all_d,
-                                const TrainSpec& sp, const nerf::OccupancyGrid* g) {
+// The encoded evaluation samples (midpoints, occupancy grid `g`) of `lambda_init_rays` training
+// rays picked by the counter-based hash: what the λ start and the feature unfold look at.
+void init_samples(const nerf::Model& m, const std::vector<float>& all_o, const std::vector<float>& all_d,
+                  const TrainSpec& sp, const nerf::OccupancyGrid* g, MatrixXf& gx, MatrixXf& gd) {
   const uint64_t n_pix = all_o.size() / 3;
   nerf::SampleSet s;
   std::vector<float> o, d, t(static_cast<size_t>(m.n_coarse));
@@ -176,9 +174,14 @@ nlohmann::json init_qcfs_lambda(nerf::Model& m, const std::vector<float>& all_o,
     nerf::append_ray(s, &o[3 * static_cast<size_t>(r)], &d[3 * static_cast<size_t>(r)], t.data(), m.n_coarse, m.near,
                      m.far, g);
   }
-  if (s.size() == 0) fail("train: QCFS λ init: no sample of {} rays reaches the network", sp.lambda_init_rays);
-  MatrixXf gx, gd;
+  if (s.size() == 0) fail("train: --init: no sample of {} rays reaches the network", sp.lambda_init_rays);
   nerf::encode_samples(s, o.data(), d.data(), m.pe, gx, gd);
+}
+
+// The QCFS λ of every clipped layer of every network of `m`, from its current weights: the
+// `lambda_init_pct` percentile of the layer's positive activations on the init samples.
+// Sets α = λ and returns {coarse: [...], fine: [...]}.
+nlohmann::json init_qcfs_lambda(nerf::Model& m, const MatrixXf& gx, const MatrixXf& gd, const TrainSpec& sp) {
   nlohmann::json out;
   auto one = [&](Network& net, const char* name) {
     std::vector<MatrixXf> h;
@@ -203,11 +206,30 @@ nlohmann::json init_qcfs_lambda(nerf::Model& m, const std::vector<float>& all_o,
   if (m.fine) one(*m.fine, "fine");
   out["percentile"] = sp.lambda_init_pct;
   out["rays"] = sp.lambda_init_rays;
-  out["samples"] = s.size();
+  out["samples"] = gx.rows();
   return out;
 }
 
 }  // namespace
+
+nlohmann::json unfold_feature(Network& net, const MatrixXf& gx, const MatrixXf& gd) {
+  if (net.cfg.relu_feature) fail("unfold_feature: the feature layer is already clipped");
+  if (net.cfg.levels != 0) fail("unfold_feature: needs a float (ReLU + TCL) network, not QCFS L = {}", net.cfg.levels);
+  if (gx.rows() == 0) fail("unfold_feature: no samples");
+  nerf::MlpCache<float> c;
+  nerf::mlp_forward(net, gx, gd, c);
+  const MatrixXf& f = c.feature;  // n × W, linear
+  const Eigen::Index W = f.cols();
+  Eigen::VectorXf off(W);
+  for (Eigen::Index j = 0; j < W; ++j) off[j] = std::max(0.f, -f.col(j).minCoeff());
+  float alpha = 1e-3f;
+  for (Eigen::Index j = 0; j < W; ++j) alpha = std::max(alpha, f.col(j).maxCoeff() + off[j]);
+  net.feature.b += off;
+  net.view.b -= net.view.W.leftCols(W) * off;
+  net.cfg.relu_feature = true;
+  net.alpha.insert(net.alpha.begin() + static_cast<std::ptrdiff_t>(net.trunk.size()), alpha);
+  return {{"offset_mean", off.mean()}, {"offset_max", off.maxCoeff()}, {"alpha", alpha}};
+}
 
 TrainData load_train_data(const std::string& dir, int downscale, bool want_test) {
   TrainData d;
@@ -338,15 +360,25 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
       if (m.fine) m.fine->sigma.b.setConstant(sp.sigma_bias_init);
     }
   }
-  nlohmann::json lambda_init;
+  nlohmann::json lambda_init, unfold;
+  MatrixXf init_gx, init_gd;
+  auto samples = [&]() {
+    if (init_gx.rows() == 0) init_samples(m, all_o, all_d, sp, m.grid ? &*m.grid : nullptr, init_gx, init_gd);
+  };
+  if (!sp.init.empty() && sp.relu_feature && !m.coarse.cfg.relu_feature) {
+    if (m.coarse.cfg.levels != 0) fail("train: --init {} --relu-feature: unfolds only a float model (this one is QCFS)", sp.init);
+    samples();
+    unfold["coarse"] = unfold_feature(m.coarse, init_gx, init_gd);
+    if (m.fine) unfold["fine"] = unfold_feature(*m.fine, init_gx, init_gd);
+  }
   if (sp.act == "relu" || sp.act == "qcfs") {
     const int want = sp.act == "qcfs" ? sp.levels : 0;
     if (!sp.resume.empty() && m.coarse.cfg.levels != want)
       fail("train: --resume {} has levels {} (--act {} --levels {} asks for {})", sp.resume, m.coarse.cfg.levels, sp.act,
            sp.levels, want);
     if (want > 0 && m.coarse.cfg.levels == 0) {
-      const nerf::OccupancyGrid* g = m.grid ? &*m.grid : nullptr;
-      lambda_init = init_qcfs_lambda(m, all_o, all_d, sp, g);
+      samples();
+      lambda_init = init_qcfs_lambda(m, init_gx, init_gd, sp);
     }
     m.coarse.cfg.levels = want;
     if (m.fine) m.fine->cfg.levels = want;
@@ -571,6 +603,7 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
   prov["act"] = m.coarse.cfg.levels > 0 ? "qcfs" : "relu";
   if (m.coarse.cfg.levels > 0) prov["levels"] = m.coarse.cfg.levels;
   if (!lambda_init.is_null()) prov["lambda_init"] = lambda_init;
+  if (!unfold.is_null()) prov["unfold_feature"] = unfold;
   if (data.has_val) {
     if (sp.progress) fmt::print(stderr, "evaluating {} val views...\n", sp.eval_views < 0 ? data.val.size() : sp.eval_views);
     res.val = evaluate(m, data.val, sp.eval_views, sp.threads);

@@ -26,6 +26,8 @@ struct TrainSpec {
   float adam_b1 = 0.9f, adam_b2 = 0.999f, adam_eps = 1e-7f;
   float alpha_init = 600.f;  // TCL α at start (600 synthetic, 100 real, as the paper)
   float alpha_reg = 0.1f;    // L2 on α
+  // A new model: ReLU (+TCL/QCFS) on the feature layer. With --init of a folded model (linear
+  // feature layer): unfold it first (unfold_feature below), so that the function is unchanged.
   bool relu_feature = false;
   // Hidden activation: "" keeps the init/resumed model's (ReLU + TCL for a new model), "relu"
   // (ReLU + TCL), "qcfs" with `levels` L: λ_l = the layer's α, trained; when a network gets
@@ -105,6 +107,14 @@ struct TrainResult {
   double flops = 0;          // 6 × MACs per sample × samples (forward 2, backward 4)
   EvalResult val, test;
 };
+
+// Unfolds a network's linear feature layer into a clipped one (cfg.relu_feature), keeping its
+// function on the samples (gx, gd): per feature neuron j an offset c_j = max(0, −min_s f_j(s))
+// (f the linear feature of sample s) moves every seen value to ≥ 0, feature.b += c and
+// view.b −= W_vf·c take it back out, and the new α (TCL clip) is the largest offset feature seen,
+// so ReLU + TCL pass every seen value unchanged. Needs cfg.levels == 0 (a float network).
+// Returns {offset_mean, offset_max, alpha}.
+nlohmann::json unfold_feature(nerf::Network& net, const nerf::MatrixXf& gx, const nerf::MatrixXf& gd);
 
 // Trains and evaluates. `on_iter` (optional) sees every step's stats.
 TrainResult train(const TrainData& data, const TrainSpec& spec,
