@@ -21,6 +21,8 @@ const char* to_string(Topology t) {
   return "?";
 }
 
+const char* to_string(Dataflow d) { return d == Dataflow::EVENT ? "event" : "time_batched"; }
+
 static uint32_t mesh_side(uint32_t cores) {
   uint32_t s = 1;
   while (s * s < cores) ++s;
@@ -107,7 +109,8 @@ ArchSpec parse_arch(const std::string& text, const std::string& name) {
     fail("{}: vmem_sram.width_bits: {} is narrower than one membrane potential ({} bits)", name,
          a.vmem_sram.width_bits, a.vmem_bits);
 
-  const char* snn_keys[] = {"cores", "lanes_per_core", "spike_fifo", "packet", "router", "encoder", "ets"};
+  const char* snn_keys[] = {"cores", "lanes_per_core", "spike_fifo", "packet", "router", "encoder", "ets", "dataflow",
+                            "time_batch"};
   if (a.kind == Kind::SNN) {
     if (r.has("mac_array")) fail("{}: mac_array: only valid for kind: ann", name);
     a.cores = static_cast<uint32_t>(r.count("cores", 1, 1024));
@@ -145,6 +148,21 @@ ArchSpec parse_arch(const std::string& text, const std::string& name) {
       schema::Map e = r.map("ets");
       a.ets.lanes = static_cast<uint32_t>(e.count("lanes", 1, 4096));
       e.done();
+    }
+    // Optional; absent means event (every existing config and its hash unchanged).
+    const std::string df = r.has("dataflow") ? r.str("dataflow") : "event";
+    if (df == "event") a.dataflow = Dataflow::EVENT;
+    else if (df == "time_batched") a.dataflow = Dataflow::TIME_BATCHED;
+    else fail("{}: dataflow: expected event or time_batched, got '{}'", name, df);
+    if (a.dataflow == Dataflow::TIME_BATCHED) {
+      schema::Map tb = r.map("time_batch");
+      a.time_batch.time_window = static_cast<uint32_t>(tb.count("time_window", 1, 8191));
+      a.time_batch.sample_batch = static_cast<uint32_t>(tb.count("sample_batch", 1, 8191));
+      a.time_batch.psum_entries = static_cast<uint32_t>(tb.count("psum_entries", 1, 1 << 16));
+      a.time_batch.spike_buffer_bytes = tb.size_bytes("spike_buffer");
+      tb.done();
+    } else if (r.has("time_batch")) {
+      fail("{}: time_batch: only valid with dataflow: time_batched", name);
     }
   } else {
     for (const char* k : snn_keys)
@@ -207,6 +225,13 @@ std::string canonical_text(const ArchSpec& a) {
     n("router.hop_cycles", a.router.hop_cycles);
     n("encoder.lanes", a.encoder.lanes);
     n("ets.lanes", a.ets.lanes);
+    if (a.dataflow != Dataflow::EVENT) {  // event adds no line: existing hashes stay
+      kv("dataflow", to_string(a.dataflow));
+      n("time_batch.time_window", a.time_batch.time_window);
+      n("time_batch.sample_batch", a.time_batch.sample_batch);
+      n("time_batch.psum_entries", a.time_batch.psum_entries);
+      n("time_batch.spike_buffer_bytes", a.time_batch.spike_buffer_bytes);
+    }
   } else {
     n("mac_array.rows", a.mac_array->rows);
     n("mac_array.cols", a.mac_array->cols);

@@ -52,6 +52,19 @@ struct EtsSpec {
   uint32_t lanes = 1;  // rays decided in parallel (samples of one ray are sequential)
 };
 
+// The SNN loop order (docs/architecture.md, "Dataflows"). `event`: per sample, per step, per
+// spike a weight-row chunk fetch. `time_batched`: a layer runs `time_window` steps ×
+// `sample_batch` samples at a time, one weight-row chunk in the lane registers serving every
+// (step, sample) that spiked on the row.
+enum class Dataflow { EVENT, TIME_BATCHED };
+
+struct TimeBatchSpec {
+  uint32_t time_window = 1;   // W: steps of a layer run back to back
+  uint32_t sample_batch = 1;  // B: samples sharing one weight-row chunk load
+  uint32_t psum_entries = 1;  // 32-bit psum registers per lane (needs W·B)
+  uint64_t spike_buffer_bytes = 0;  // spike-vector memory (needs W × the packet's vectors of one step)
+};
+
 struct MacArraySpec {
   uint32_t rows = 0;  // samples in flight (weight reuse)
   uint32_t cols = 0;  // output neurons in flight
@@ -74,6 +87,8 @@ struct ArchSpec {
   RouterSpec router;
   EncoderSpec encoder;
   EtsSpec ets;
+  Dataflow dataflow = Dataflow::EVENT;
+  TimeBatchSpec time_batch;  // only with dataflow == TIME_BATCHED
   // ANN only.
   std::optional<MacArraySpec> mac_array;
 };
@@ -97,6 +112,7 @@ uint64_t fnv1a64(const std::string& bytes);
 
 const char* to_string(Kind k);
 const char* to_string(Topology t);
+const char* to_string(Dataflow d);
 
 // Hops a spike takes to reach every core (router latency of the last spike, in hops), over
 // all sources: the largest broadcast_hops_from.

@@ -88,12 +88,43 @@ TEST(ArchSpec, HashIsCanonical) {
   EXPECT_EQ(fnv1a64("a"), 0xaf63dc4c8601ec8cull);
 }
 
+// issue 14: the dataflow is optional (absent = event, canonical text and hash unchanged), and
+// time_batched needs its time_batch block.
+TEST(ArchSpec, Dataflow) {
+  const std::string tb = std::string(kGood) +
+                         "dataflow: time_batched\ntime_batch: {time_window: 4, sample_batch: 8, psum_entries: 32, "
+                         "spike_buffer: 64 KiB}\n";
+  const ArchSpec ev = parse_arch(kGood, "x.yaml");
+  EXPECT_EQ(ev.dataflow, Dataflow::EVENT);
+  const std::string text = canonical_text(ev);
+  EXPECT_EQ(text.find("dataflow"), std::string::npos);
+  EXPECT_EQ(text.substr(text.size() - 12), "ets.lanes=1\n");  // nothing after the last field of before
+  EXPECT_EQ(canonical_text(parse_arch(std::string(kGood) + "dataflow: event\n", "x.yaml")), text);
+  const ArchSpec a = parse_arch(tb, "x.yaml");
+  EXPECT_EQ(a.dataflow, Dataflow::TIME_BATCHED);
+  EXPECT_EQ(a.time_batch.time_window, 4u);
+  EXPECT_EQ(a.time_batch.sample_batch, 8u);
+  EXPECT_EQ(a.time_batch.psum_entries, 32u);
+  EXPECT_EQ(a.time_batch.spike_buffer_bytes, 65536u);
+  EXPECT_NE(arch_hash(a), arch_hash(ev));
+  EXPECT_NE(arch_hash(a), arch_hash(parse_arch(replace(tb, "time_window: 4", "time_window: 2"), "x.yaml")));
+  expect_reject(std::string(kGood) + "dataflow: spatial\n", "dataflow: expected event or time_batched, got 'spatial'");
+  expect_reject(std::string(kGood) + "dataflow: time_batched\n", "time_batch: missing");
+  expect_reject(std::string(kGood) + "time_batch: {time_window: 4}\n", "time_batch: only valid with dataflow: time_batched");
+  expect_reject(replace(tb, "time_window: 4", "time_window: 0"), "time_batch.time_window: 0 is out of range");
+  expect_reject(replace(tb, "sample_batch: 8", "sample_batch: -1"), "time_batch.sample_batch: expected a plain");
+  expect_reject(replace(tb, "spike_buffer: 64 KiB", "spike_buffer: 64"), "time_batch.spike_buffer: missing unit");
+  expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, depth: 2"), "time_batch.depth: unknown key");
+  expect_reject(replace(tb, "psum_entries: 32, ", ""), "time_batch.psum_entries: missing");
+}
+
 TEST(ArchSpec, ShippedConfigsLoad) {
-  for (const char* n : {"default", "small", "large", "ann_baseline", "ann_default", "ann_large"}) {
+  for (const char* n : {"default", "small", "large", "default_tb", "ann_baseline", "ann_default", "ann_large"}) {
     const ArchSpec a = load_arch_named(n);
     EXPECT_EQ(a.name, n);
     EXPECT_NO_THROW(load_energy_named(a.tech_node)) << n;
   }
+  EXPECT_EQ(load_arch_named("default_tb").dataflow, Dataflow::TIME_BATCHED);
   EXPECT_EQ(load_arch_named("ann_baseline").kind, Kind::ANN);
   EXPECT_EQ(load_arch_named("ann_baseline").mac_array->rows, 16u);
   EXPECT_EQ(iso_area_ann(load_arch_named("default")), "ann_default");
