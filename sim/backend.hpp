@@ -44,6 +44,10 @@ struct Counters {
   std::vector<uint64_t> ac_per_layer;      // per layer descriptor (ACs into it)
   std::map<std::string, uint64_t> stalls;  // by cause
   std::map<std::string, uint64_t> busy;    // busy cycles by unit
+  // Accesses of time_batched layers the event counters do not imply (docs/architecture.md,
+  // "Dataflows"): bias_reads, weight_reg_{reads,writes}, psum_{reads,writes},
+  // vmem_reg_{reads,writes}. Empty for an event program.
+  std::map<std::string, uint64_t> reuse;
 
   void add(const Counters& o);
 };

@@ -39,6 +39,7 @@ struct QLayer {
   uint64_t clipped = 0;           // weights or biases whose rounding hit the range clamp
   LayerBound bound;
   std::vector<CoreSlice> cores;   // filled by map
+  isa::LoopOrder order = isa::LoopOrder::EVENT;  // filled by map (the spec's dataflow)
   uint32_t fan_in() const;
 };
 
@@ -69,6 +70,10 @@ struct LoweredModel {
   uint64_t arch_hash = 0;
   uint32_t cores = 0;
   uint64_t max_packet_samples = 0;  // samples whose state fits the vmem SRAM
+  // map, from the spec's dataflow: 0 = event (the step loop); else the window W and batch B
+  // every loop body runs (docs/architecture.md, "Dataflows"; schedule emits WIN W, B).
+  uint32_t time_window = 0, sample_batch = 1;
+  uint64_t spike_buffer_bytes = 0;  // time_batched: the spike buffer the windows need
   bool mapped = false, scheduled = false;
   nlohmann::json model_meta;  // SnnModel::meta (provenance, PE, near/far, ...)
 };

@@ -9,7 +9,8 @@
 //   .weights <count>                         followed by <count> integers (any line breaks)
 //   .biases <count>                          likewise
 //   .code <count>                            followed by <count> instructions:
-//       NOP | HALT | CLR | ENC | SETT <a>, <b> | LAYER <l> | LOOP <target> | ETS <l>, <n>
+//       NOP | HALT | CLR | ENC | SETT <a>, <b> | LAYER <l>[, tb] | LOOP <target> | ETS <l>, <n>
+//       | WIN <W>, <B>
 //
 // `.layer` indices must be consecutive from 0. Every network needs .consts, its layers,
 // .weights, .biases and .code; the result is validated like a loaded file.
@@ -33,7 +34,8 @@ constexpr int kPerLine = 16;
 std::string instr_text(const Instr& in) {
   switch (in.op) {
     case Op::SETT: return fmt::format("SETT {}, {}", in.a, in.b);
-    case Op::LAYER: return fmt::format("LAYER {}", in.a);
+    case Op::LAYER: return in.b ? fmt::format("LAYER {}, tb", in.a) : fmt::format("LAYER {}", in.a);
+    case Op::WIN: return fmt::format("WIN {}, {}", in.a, in.b);
     case Op::LOOP: return fmt::format("LOOP {}", in.a);
     case Op::ETS: return fmt::format("ETS {}, {}", in.a, in.b);
     default: return to_string(in.op);
@@ -52,7 +54,9 @@ void numbers(std::string& s, const std::vector<T>& v) {
 }  // namespace
 
 std::string disassemble(const Program& p) {
-  std::string s = "; spikenerf SNPU program, ISA version 1 (docs/isa.md)\n";
+  bool windows = false;
+  for (const auto& n : p.nets) windows |= uses_windows(n.code);
+  std::string s = fmt::format("; spikenerf SNPU program, ISA version {} (docs/isa.md)\n", windows ? 2 : 1);
   s += fmt::format(".arch 0x{:016x}\n", p.arch_hash);
   s += ".meta " + p.meta.dump() + "\n";
   for (size_t ni = 0; ni < p.nets.size(); ++ni) {
@@ -215,9 +219,16 @@ Instr parse_instr(const Parser& P, size_t line, const std::string& s) {
     in.a = static_cast<uint32_t>(P.u64(line, v[1], kMaxStep, "SETT a"));
     in.b = static_cast<uint32_t>(P.u64(line, v[2], kMaxStep, "SETT b"));
   } else if (m == "LAYER") {
-    nargs(1);
+    if (v.size() == 3 && v[2] != "tb") P.error(line, fmt::format("LAYER loop order '{}' (expected tb or nothing)", v[2]));
+    if (v.size() != 3) nargs(1);
     in.op = Op::LAYER;
     in.a = static_cast<uint32_t>(P.u64(line, v[1], 255, "LAYER index"));
+    in.b = v.size() == 3 ? static_cast<uint32_t>(LoopOrder::TIME_BATCHED) : 0;
+  } else if (m == "WIN") {
+    nargs(2);
+    in.op = Op::WIN;
+    in.a = static_cast<uint32_t>(P.u64(line, v[1], kMaxStep, "WIN window"));
+    in.b = static_cast<uint32_t>(P.u64(line, v[2], kMaxStep, "WIN batch"));
   } else if (m == "LOOP") {
     nargs(1);
     in.op = Op::LOOP;
@@ -228,7 +239,7 @@ Instr parse_instr(const Parser& P, size_t line, const std::string& s) {
     in.a = static_cast<uint32_t>(P.u64(line, v[1], 255, "ETS layer"));
     in.b = static_cast<uint32_t>(P.u64(line, v[2], 255, "ETS neuron"));
   } else {
-    P.error(line, fmt::format("unknown mnemonic '{}' (expected NOP, HALT, CLR, SETT, ENC, LAYER, LOOP, ETS)", m));
+    P.error(line, fmt::format("unknown mnemonic '{}' (expected NOP, HALT, CLR, SETT, ENC, LAYER, LOOP, ETS, WIN)", m));
   }
   return in;
 }

@@ -17,8 +17,9 @@ uint32_t used_bits(Op op) {
     case Op::HALT:
     case Op::CLR:
     case Op::ENC: return 0;
-    case Op::SETT: return (1u << 26) - 1;
-    case Op::LAYER: return kMask8;
+    case Op::SETT:
+    case Op::WIN: return (1u << 26) - 1;
+    case Op::LAYER: return kMask8 | (1u << 8);
     case Op::LOOP: return kMask16;
     case Op::ETS: return kMask16;
   }
@@ -36,6 +37,7 @@ std::string to_string(Op op) {
     case Op::LAYER: return "LAYER";
     case Op::LOOP: return "LOOP";
     case Op::ETS: return "ETS";
+    case Op::WIN: return "WIN";
   }
   return "?";
 }
@@ -54,13 +56,14 @@ uint32_t Instr::encode() const {
       check(b, 0, "b");
       return head;
     case Op::SETT:
+    case Op::WIN:
       check(a, kMask13, "a");
       check(b, kMask13, "b");
       return head | (a << 13) | b;
     case Op::LAYER:
       check(a, kMask8, "layer");
-      check(b, 0, "b");
-      return head | a;
+      check(b, 1, "order");
+      return head | (b << 8) | a;
     case Op::LOOP:
       check(a, kMask16, "target");
       check(b, 0, "b");
@@ -75,8 +78,8 @@ uint32_t Instr::encode() const {
 
 Instr Instr::decode(uint32_t word, const std::string& where) {
   const uint32_t opc = word >> kOpShift;
-  if (opc > static_cast<uint32_t>(Op::ETS))
-    fail("{}: unknown opcode 0x{:02x} in word 0x{:08x} (expected 0x00..0x07)", where, opc, word);
+  if (opc > static_cast<uint32_t>(Op::WIN))
+    fail("{}: unknown opcode 0x{:02x} in word 0x{:08x} (expected 0x00..0x08)", where, opc, word);
   Instr in;
   in.op = static_cast<Op>(opc);
   const uint32_t payload = word & ((1u << kOpShift) - 1);
@@ -85,10 +88,14 @@ Instr Instr::decode(uint32_t word, const std::string& where) {
     fail("{}: {} word 0x{:08x} has reserved bits set (mask 0x{:08x})", where, to_string(in.op), word, reserved);
   switch (in.op) {
     case Op::SETT:
+    case Op::WIN:
       in.a = (payload >> 13) & kMask13;
       in.b = payload & kMask13;
       break;
     case Op::LAYER:
+      in.a = payload & kMask8;
+      in.b = payload >> 8;
+      break;
     case Op::LOOP: in.a = payload; break;
     case Op::ETS:
       in.a = (payload >> 8) & kMask8;
@@ -105,17 +112,32 @@ uint32_t LayerDesc::fan_in() const {
   return f;
 }
 
+bool uses_windows(const std::vector<Instr>& code) {
+  for (const auto& in : code)
+    if (in.op == Op::WIN || (in.op == Op::LAYER && in.b != 0)) return true;
+  return false;
+}
+
 std::vector<Instr> canonical_code(uint32_t n_layers, uint32_t T, uint32_t t_temp, uint32_t ets_layer,
-                                  uint32_t ets_neuron) {
+                                  uint32_t ets_neuron, const LoopSchedule& sched) {
   if (T < 1 || T > kMaxStep) fail("canonical_code: T = {} outside [1, {}]", T, kMaxStep);
   if (t_temp < 1 || t_temp > T) fail("canonical_code: T_temp = {} outside [1, T = {}]", t_temp, T);
   if (n_layers < 1 || n_layers > kMaxLayers) fail("canonical_code: {} layers outside [1, {}]", n_layers, kMaxLayers);
+  const bool win = sched.window > 0;
+  if (win && (sched.window > kMaxStep || sched.batch < 1 || sched.batch > kMaxStep))
+    fail("canonical_code: window {} x batch {} outside [1, {}]", sched.window, sched.batch, kMaxStep);
+  if (!sched.order.empty() && sched.order.size() != n_layers)
+    fail("canonical_code: {} loop orders for {} layers", sched.order.size(), n_layers);
   std::vector<Instr> c;
   auto phase = [&](uint32_t t0, uint32_t t1) {
     c.push_back({Op::SETT, t0, t1});
     const uint32_t top = static_cast<uint32_t>(c.size());
+    if (win) c.push_back({Op::WIN, sched.window, sched.batch});
     c.push_back({Op::ENC, 0, 0});
-    for (uint32_t l = 0; l < n_layers; ++l) c.push_back({Op::LAYER, l, 0});
+    for (uint32_t l = 0; l < n_layers; ++l) {
+      const LoopOrder o = !win ? LoopOrder::EVENT : sched.order.empty() ? LoopOrder::TIME_BATCHED : sched.order[l];
+      c.push_back({Op::LAYER, l, static_cast<uint32_t>(o)});
+    }
     c.push_back({Op::LOOP, top, 0});
   };
   c.push_back({Op::CLR, 0, 0});

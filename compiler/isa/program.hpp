@@ -10,12 +10,15 @@
 
 namespace spikenerf::isa {
 
-enum class Op : uint8_t { NOP = 0, HALT = 1, CLR = 2, SETT = 3, ENC = 4, LAYER = 5, LOOP = 6, ETS = 7 };
+enum class Op : uint8_t { NOP = 0, HALT = 1, CLR = 2, SETT = 3, ENC = 4, LAYER = 5, LOOP = 6, ETS = 7, WIN = 8 };
+
+// LAYER b: the loop order of the layer inside a WIN window (docs/isa.md, "Windows").
+enum class LoopOrder : uint32_t { EVENT = 0, TIME_BATCHED = 1 };
 
 struct Instr {
   Op op = Op::NOP;
-  uint32_t a = 0;  // SETT: t begin; LAYER: layer; LOOP: target; ETS: layer
-  uint32_t b = 0;  // SETT: t end;   ETS: neuron
+  uint32_t a = 0;  // SETT: t begin; LAYER: layer; LOOP: target; ETS: layer; WIN: steps W
+  uint32_t b = 0;  // SETT: t end;   ETS: neuron; LAYER: LoopOrder; WIN: sample batch B
   uint32_t encode() const;
   static Instr decode(uint32_t word, const std::string& where);  // rejects reserved bits
   bool operator==(const Instr& o) const { return op == o.op && a == o.a && b == o.b; }
@@ -73,10 +76,19 @@ constexpr uint32_t kMaxLayers = 256;           // LAYER/ETS layer field is 8 bit
 constexpr uint32_t kMaxSegments = 4;
 constexpr uint32_t kMaxField16 = 0xFFFF;       // segment fields are u16
 
+// The loop order the schedule emits (docs/isa.md, "Windows"): window 0 = the step loop of
+// version 1; else every loop body opens with `WIN window, batch` and layer l runs `order[l]`.
+struct LoopSchedule {
+  uint32_t window = 0, batch = 1;
+  std::vector<LoopOrder> order;  // per layer; empty = TIME_BATCHED for all
+};
+
 // The canonical time-step loop of docs/isa.md (one network of `n_layers` descriptors). The
 // ETS split is emitted when t_temp < T; with t_temp == T phase 2 does not exist.
 std::vector<Instr> canonical_code(uint32_t n_layers, uint32_t T, uint32_t t_temp, uint32_t ets_layer,
-                                  uint32_t ets_neuron);
+                                  uint32_t ets_neuron, const LoopSchedule& sched = {});
+// True when the code needs program-format version 2 (a WIN or a LAYER with a loop order).
+bool uses_windows(const std::vector<Instr>& code);
 
 // The META output map and input groups of network `net` (docs/isa.md, META).
 struct OutputRef {

@@ -177,7 +177,20 @@ void validate_program(const Program& p, const std::string& where, const Locator&
           break;
         case Op::LAYER:
           if (in.a >= n.layers.size()) fail("{}: LAYER {} out of range ({} descriptors)", at, in.a, n.layers.size());
+          if (in.b > 1) fail("{}: LAYER {} loop order {} (expected 0 event or 1 time_batched)", at, in.a, in.b);
           break;
+        case Op::WIN: {
+          // docs/isa.md, "Windows": W, B ≥ 1; the body up to the next LOOP holds only ENC, LAYER, NOP.
+          if (in.a < 1 || in.b < 1) fail("{}: WIN {}, {}: window and batch must be >= 1", at, in.a, in.b);
+          size_t j = i + 1;
+          while (j < n.code.size() &&
+                 (n.code[j].op == Op::ENC || n.code[j].op == Op::LAYER || n.code[j].op == Op::NOP))
+            ++j;
+          if (j >= n.code.size() || n.code[j].op != Op::LOOP)
+            fail("{}: WIN body ends with {} at CODE[{}] (expected only ENC, LAYER, NOP up to a LOOP)", at,
+                 j < n.code.size() ? to_string(n.code[j].op) : std::string("the end"), j);
+          break;
+        }
         case Op::ETS:
           if (in.a >= n.layers.size()) fail("{}: ETS layer {} out of range ({} descriptors)", at, in.a, n.layers.size());
           if (n.layers[in.a].kind != LayerKind::OUT) fail("{}: ETS layer {} is not an OUT layer", at, in.a);
@@ -285,8 +298,10 @@ std::string serialize_program(const Program& p, bool validate) {
     section(Section::CONSTS, net, s);
   }
   section(Section::META, 0, p.meta.dump());
+  bool windows = false;
+  for (const auto& n : p.nets) windows |= uses_windows(n.code);
   std::string out(kMagic, 4);
-  put_u32(out, kVersion);
+  put_u32(out, windows ? kVersion : kVersionNoWindows);
   put_u64(out, p.arch_hash);
   put_u32(out, crc32(body));
   put_u32(out, n_sections);
@@ -302,7 +317,8 @@ Program parse_program(std::string_view b, const std::string& name, std::optional
     fail("{}: offset 0: truncated header ({} bytes, expected at least {})", name, b.size(), kHeaderBytes);
   if (std::memcmp(b.data(), kMagic, 4) != 0) fail("{}: offset 0: bad magic (expected \"SNPU\")", name);
   const uint32_t version = get_u32(b, 4);
-  if (version != kVersion) fail("{}: offset 4: unknown version {} (expected {})", name, version, kVersion);
+  if (version != kVersion && version != kVersionNoWindows)
+    fail("{}: offset 4: unknown version {} (expected {} or {})", name, version, kVersionNoWindows, kVersion);
   Program p;
   p.arch_hash = get_le(b, 8, 8);
   const uint32_t crc = get_u32(b, 16);
@@ -381,6 +397,10 @@ Program parse_program(std::string_view b, const std::string& name, std::optional
     for (size_t i = 0; i < code.size / 4; ++i) {
       const size_t o = code.off + 4 * i;
       n.code.push_back(Instr::decode(get_u32(b, o), fmt::format("{}: offset {} (net {} CODE[{}])", name, o, ni, i)));
+      const Instr& in = n.code.back();
+      if (version == kVersionNoWindows && uses_windows({in}))
+        fail("{}: offset {} (net {} CODE[{}]): {} needs program format version {} (the header says {})", name, o, ni, i,
+             in.op == Op::WIN ? "WIN" : "a LAYER loop order", kVersion, version);
     }
     for (size_t l = 0; l < lay.size / (kDescWords * 4); ++l) {
       const size_t o = lay.off + l * kDescWords * 4;

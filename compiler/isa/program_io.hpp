@@ -13,7 +13,10 @@
 namespace spikenerf::isa {
 
 constexpr char kMagic[4] = {'S', 'N', 'P', 'U'};
-constexpr uint32_t kVersion = 1;
+// The writer emits version 1 for a program without windows (byte-identical to before) and
+// version 2 when the code uses WIN or a LAYER loop order; the reader accepts both.
+constexpr uint32_t kVersion = 2;
+constexpr uint32_t kVersionNoWindows = 1;
 constexpr size_t kHeaderBytes = 24;
 constexpr size_t kSectionHeaderBytes = 16;
 constexpr size_t kDescWords = 16;

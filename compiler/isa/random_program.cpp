@@ -138,4 +138,16 @@ Program random_program(uint64_t seed, const RandomProgramOptions& o) {
   return p;
 }
 
+Program reschedule(const Program& p, const LoopSchedule& s) {
+  Program q = p;
+  const uint32_t T = p.meta.at("T").get<uint32_t>(), t_temp = p.meta.at("t_temp").get<uint32_t>();
+  for (auto& n : q.nets) {
+    uint32_t ets_layer = 0, ets_neuron = 0;
+    for (const auto& in : n.code)
+      if (in.op == Op::ETS) ets_layer = in.a, ets_neuron = in.b;
+    n.code = canonical_code(static_cast<uint32_t>(n.layers.size()), T, t_temp, ets_layer, ets_neuron, s);
+  }
+  return q;
+}
+
 }  // namespace spikenerf::isa

@@ -23,4 +23,9 @@ struct RandomProgramOptions {
 // (the ETS target) and an rgb OUT layer, and runs the canonical code (ETS split when t_temp < T).
 Program random_program(uint64_t seed, const RandomProgramOptions& o = {});
 
+// The same program with its canonical code rebuilt for another loop order (docs/isa.md,
+// "Windows"): T and t_temp from META, the ETS target from the code. `s.window == 0` gives the
+// event step loop back.
+Program reschedule(const Program& p, const LoopSchedule& s);
+
 }  // namespace spikenerf::isa

@@ -24,6 +24,10 @@ isa::Program emit(const ir::LoweredModel& m, const nlohmann::json& provenance) {
                   {"hash", fmt::format("0x{:016x}", m.arch_hash)},
                   {"cores", m.cores},
                   {"max_packet_samples", m.max_packet_samples}};
+  if (m.time_window > 0)  // absent for event: event programs keep their bytes
+    meta["arch"]["time_batch"] = {{"time_window", m.time_window},
+                                  {"sample_batch", m.sample_batch},
+                                  {"spike_buffer_bytes_needed", m.spike_buffer_bytes}};
   nlohmann::json scene = nlohmann::json::object();
   if (m.model_meta.is_object())
     for (const char* k : {"preset", "pe", "near", "far", "n_coarse", "n_fine", "white_bkgd", "background"})

@@ -6,6 +6,37 @@
 
 namespace spikenerf::passes {
 
+namespace {
+void time_batch(ir::LoweredModel& m, ir::QNetwork& n, const arch::ArchSpec& a);
+}
+
+// docs/architecture.md, "Dataflows": every layer runs time_batched (the one policy so far; the
+// ISA carries the order per layer). A window of W steps × B samples needs W·B psum registers
+// per lane, and the spike buffer keeps W steps of every sample's spike vectors of the packet
+// (signed inputs 2 bits, IF outputs 1 bit), because layer l finishes its window before l+1.
+namespace {
+void time_batch(ir::LoweredModel& m, ir::QNetwork& n, const arch::ArchSpec& a) {
+  const arch::TimeBatchSpec& tb = a.time_batch;
+  const uint64_t W = tb.time_window, B = tb.sample_batch;
+  if (W * B > tb.psum_entries)
+    fail("map: architecture '{}': time_batch.psum_entries is {}, a window of time_window {} x sample_batch {} needs {} "
+         "psum registers per lane",
+         a.name, tb.psum_entries, W, B, W * B);
+  uint64_t bits = 2 * uint64_t{n.n_inputs};
+  for (const auto& q : n.layers)
+    if (q.kind == isa::LayerKind::IF) bits += q.n_out;
+  const uint64_t need = W * ((uint64_t{a.packet.samples} * bits + 7) / 8);
+  if (need > tb.spike_buffer_bytes)
+    fail("map: {} network needs {} B of spike buffer (time_window {} x packet.samples {} x {} bits), "
+         "time_batch.spike_buffer of architecture '{}' has {} B",
+         n.name, need, W, a.packet.samples, bits, a.name, tb.spike_buffer_bytes);
+  for (auto& q : n.layers) q.order = isa::LoopOrder::TIME_BATCHED;
+  m.time_window = tb.time_window;
+  m.sample_batch = tb.sample_batch;
+  m.spike_buffer_bytes = std::max(m.spike_buffer_bytes, need);
+}
+}  // namespace
+
 void map_to_arch(ir::LoweredModel& m, const arch::ArchSpec& a) {
   if (a.kind != arch::Kind::SNN) fail("map: architecture '{}' is kind {} (expected snn)", a.name, arch::to_string(a.kind));
   if (a.cores < 1) fail("map: architecture '{}' has no cores", a.name);
@@ -18,6 +49,7 @@ void map_to_arch(ir::LoweredModel& m, const arch::ArchSpec& a) {
   m.arch_hash = arch::arch_hash(a);
   m.cores = a.cores;
   m.max_packet_samples = UINT64_MAX;
+  m.time_window = 0, m.sample_batch = 1, m.spike_buffer_bytes = 0;
   for (auto& n : m.nets) {
     std::vector<uint64_t> wcore(C, 0), vcore(C, 0);
     for (size_t l = 0; l < n.layers.size(); ++l) {
@@ -50,6 +82,7 @@ void map_to_arch(ir::LoweredModel& m, const arch::ArchSpec& a) {
         fail("map: {} network needs {} B of vmem SRAM per sample on core {}, core {} has {} B", n.name, vcore[c], c, c,
              a.vmem_sram.size_bytes);
     }
+    if (a.dataflow == arch::Dataflow::TIME_BATCHED) time_batch(m, n, a);
     n.weight_bytes_core0 = wcore[0];
     n.vmem_bytes_per_sample = vcore[0];
     m.max_packet_samples = std::min<uint64_t>(m.max_packet_samples, a.vmem_sram.size_bytes / std::max<uint64_t>(vcore[0], 1));

@@ -362,6 +362,11 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
   m.arch = a;
   m.opt = std::move(o);
   isa::validate_program(m.prog, "rtl");
+  // The RTL implements the event loop order only (docs/verification.md, "Dataflows").
+  for (size_t k = 0; k < m.prog.nets.size(); ++k)
+    if (isa::uses_windows(m.prog.nets[k].code))
+      fail("rtl: net {}: the program uses the time_batched dataflow (WIN / LAYER tb), the RTL runs only the event "
+           "dataflow (compile for an event arch spec, or use --backend systemc)", k);
   if (m.opt.check_arch_hash && m.prog.arch_hash != arch::arch_hash(m.arch))
     fail("rtl: program was compiled for arch hash {:#018x}, but arch {} has hash {:#018x}", m.prog.arch_hash,
          m.arch.name, arch::arch_hash(m.arch));

@@ -29,6 +29,7 @@ void Counters::add(const Counters& o) {
   add_vec(ac_per_layer, o.ac_per_layer);
   for (const auto& [k, v] : o.stalls) stalls[k] += v;
   for (const auto& [k, v] : o.busy) busy[k] += v;
+  for (const auto& [k, v] : o.reuse) reuse[k] += v;
 }
 
 }  // namespace spikenerf::sim

@@ -23,7 +23,12 @@ constexpr uint64_t kMaxTraceOps = uint64_t{1} << 26;
 }  // namespace
 
 GoldenCore::GoldenCore(const isa::Network& net, int threads)
-    : net_(net), threads_(std::max(1, threads)), n_in_(net.consts.n_inputs) {}
+    : net_(net), threads_(std::max(1, threads)), n_in_(net.consts.n_inputs) {
+  for (const auto& d : net_.layers) {
+    row_base_.push_back(rows_);
+    rows_ += d.fan_in();
+  }
+}
 
 // Control flow depends only on t, t_end and pc, never on sample data, so it is resolved once
 // per region (up to the next ETS or HALT) and every sample replays the resulting op list.
@@ -31,6 +36,13 @@ void GoldenCore::trace_region(uint32_t& pc, uint32_t& t, uint32_t& t_end, std::v
   out.clear();
   uint64_t steps = 0;
   const auto& code = net_.code;
+  // WIN (docs/isa.md, "Windows"): its body's ENC and LAYER cover steps t..t+win-1. Golden runs
+  // them step-major, which the windowed order equals (sources are earlier layers, one
+  // saturation per neuron step, exact psums: docs/numerics.md), so a window is recorded once
+  // and expanded at its LOOP.
+  bool in_win = false;
+  uint32_t win = 1, batch = 1, window = 0;
+  size_t win_start = 0;
   while (pc < code.size()) {
     if (++steps > kMaxTraceOps) fail("golden: program executes more than {} instructions without HALT", kMaxTraceOps);
     const isa::Instr& in = code[pc];
@@ -49,16 +61,38 @@ void GoldenCore::trace_region(uint32_t& pc, uint32_t& t, uint32_t& t_end, std::v
         t_end = in.b;
         ++pc;
         break;
+      case Op::WIN:
+        in_win = true;
+        win = std::min(in.a, t <= t_end ? t_end - t + 1 : 1u);
+        batch = in.b;
+        win_start = out.size();
+        ++pc;
+        break;
       case Op::ENC:
         out.push_back({Op::ENC, 0, t});
         ++pc;
         break;
       case Op::LAYER:
-        out.push_back({Op::LAYER, in.a, t});
+        out.push_back({Op::LAYER, in.a, t, static_cast<isa::LoopOrder>(in.b)});
         ++pc;
         break;
       case Op::LOOP:
-        t = (t + 1) & 0xFFFF;  // t is u16
+        if (in_win) {
+          const std::vector<TraceOp> body(out.begin() + static_cast<std::ptrdiff_t>(win_start), out.end());
+          out.resize(win_start);
+          for (uint32_t k = 0; k < win; ++k)
+            for (TraceOp op : body) {
+              op.t += k;
+              op.window = window;
+              op.first = k == 0;
+              op.batch = batch;
+              out.push_back(op);
+            }
+          ++window;
+          in_win = false;
+        }
+        t = (t + win) & 0xFFFF;  // t is u16
+        win = 1;
         pc = t <= t_end ? in.a : pc + 1;
         break;
     }
@@ -105,8 +139,21 @@ void GoldenCore::encode(int p, uint32_t t, const FixedBatch& b, Counters& c) {
 
 // docs/isa.md, LAYER: psum is the exact sum of the spiking rows (event-driven, one vector add
 // per spike), then one saturation per neuron.
-void GoldenCore::layer_step(int p, uint32_t l, uint32_t t, std::vector<int32_t>& psum_buf, Counters& c) {
+void GoldenCore::layer_step(int p, const TraceOp& op, std::vector<int32_t>& psum_buf, Counters& c, Reuse& ru) {
+  const uint32_t l = op.arg, t = op.t;
   const isa::LayerDesc& d = net_.layers[l];
+  const bool tb = op.order == isa::LoopOrder::TIME_BATCHED;
+  uint64_t* seen = tb ? ru.seen.data() + (size_t{op.window} * rows_ + row_base_[l]) / 64 : nullptr;
+  const uint32_t seen_off = tb ? static_cast<uint32_t>((size_t{op.window} * rows_ + row_base_[l]) % 64) : 0;
+  uint64_t new_rows = 0;
+  // A time_batched layer loads a row's weight chunk once per (row, window, batch).
+  auto first_use = [&](uint32_t r) {
+    const uint32_t x = seen_off + r;
+    const uint64_t m = uint64_t{1} << (x % 64);
+    if (seen[x / 64] & m) return;
+    seen[x / 64] |= m;
+    ++new_rows;
+  };
   const size_t n = d.n_out, ps = static_cast<size_t>(p);
   int32_t* __restrict psum = psum_buf.data();
   std::memset(psum, 0, n * sizeof(int32_t));
@@ -122,6 +169,7 @@ void GoldenCore::layer_step(int p, uint32_t l, uint32_t t, std::vector<int32_t>&
         const int16_t* __restrict row = W + (size_t{seg.row} + j) * n;
         ++n_spk;
         if (trace_) trace_->spike(p, l, trow + j, t);
+        if (tb) first_use(trow + j);
         if (sp[j] > 0)
           for (size_t o = 0; o < n; ++o) psum[o] += row[o];
         else
@@ -135,6 +183,7 @@ void GoldenCore::layer_step(int p, uint32_t l, uint32_t t, std::vector<int32_t>&
         const int16_t* __restrict row = W + (size_t{seg.row} + j) * n;
         ++n_spk;
         if (trace_) trace_->spike(p, l, trow + j, t);
+        if (tb) first_use(trow + j);
         for (size_t o = 0; o < n; ++o) psum[o] += row[o];
       }
     }
@@ -142,10 +191,29 @@ void GoldenCore::layer_step(int p, uint32_t l, uint32_t t, std::vector<int32_t>&
   }
   c.ac += n_spk * n;
   c.ac_per_layer[l] += n_spk * n;
-  c.weight_reads += n_spk * n;
   c.bias_add += n;
-  c.vmem_reads += n;
-  c.vmem_writes += n;
+  if (!tb) {
+    c.weight_reads += n_spk * n;
+    c.vmem_reads += n;
+    c.vmem_writes += n;
+  } else {  // docs/architecture.md, "Dataflows": what the lane registers save
+    c.weight_reads += new_rows * n;
+    ru.wreg_writes += new_rows * n;
+    ru.wreg_reads += n_spk * n;
+    ru.psum += n_spk * n + n;  // each add, and the neuron update's read (and clear)
+    ru.vreg_reads += 2 * n;    // the membrane and the bias register
+    ru.vreg_writes += n;
+    if (op.first) {  // the vmem SRAM once per (neuron, sample, window)
+      c.vmem_reads += n;
+      c.vmem_writes += n;
+    }
+    uint64_t& ran = ru.ran[(size_t{op.window} * net_.layers.size() + l) / 64];
+    const uint64_t m = uint64_t{1} << ((size_t{op.window} * net_.layers.size() + l) % 64);
+    if (!(ran & m)) {  // the biases once per (window, batch)
+      ran |= m;
+      ru.bias_reads += n;
+    }
+  }
   const int32_t* B = net_.biases.data() + d.b_off;
   uint64_t sats = 0;
   if (d.kind == LayerKind::IF) {
@@ -193,9 +261,19 @@ void GoldenCore::run_samples(const std::vector<TraceOp>& tr, const FixedBatch& b
   for (const auto& d : net_.layers) max_n = std::max<size_t>(max_n, d.n_out);
   std::vector<int32_t> psum(max_n);
   bool has_clr = false;
-  for (const auto& op : tr) has_clr |= op.op == Op::CLR;
+  uint32_t windows = 0, batch = 1;
+  for (const auto& op : tr) {
+    has_clr |= op.op == Op::CLR;
+    if (op.order == isa::LoopOrder::TIME_BATCHED) windows = std::max(windows, op.window + 1), batch = op.batch;
+  }
+  Reuse ru;
   for (int p = begin; p < end; ++p) {
     if (!has_clr && !st_.active[static_cast<size_t>(p)]) continue;  // stopped samples cost nothing
+    if (windows > 0 && p / static_cast<int64_t>(batch) != ru.batch) {  // batches: B consecutive packet samples
+      ru.batch = p / static_cast<int64_t>(batch);
+      ru.seen.assign((size_t{windows} * rows_ + 63) / 64 + 1, 0);
+      ru.ran.assign((size_t{windows} * net_.layers.size() + 63) / 64 + 1, 0);
+    }
     for (const auto& op : tr) {
       switch (op.op) {
         case Op::CLR: clear_sample(p); break;
@@ -203,11 +281,20 @@ void GoldenCore::run_samples(const std::vector<TraceOp>& tr, const FixedBatch& b
           if (st_.active[static_cast<size_t>(p)]) encode(p, op.t, b, c);
           break;
         case Op::LAYER:
-          if (st_.active[static_cast<size_t>(p)]) layer_step(p, op.arg, op.t, psum, c);
+          if (st_.active[static_cast<size_t>(p)]) layer_step(p, op, psum, c, ru);
           break;
         default: break;
       }
     }
+  }
+  if (windows > 0) {
+    c.reuse["bias_reads"] += ru.bias_reads;
+    c.reuse["weight_reg_writes"] += ru.wreg_writes;
+    c.reuse["weight_reg_reads"] += ru.wreg_reads;
+    c.reuse["psum_reads"] += ru.psum;
+    c.reuse["psum_writes"] += ru.psum;
+    c.reuse["vmem_reg_reads"] += ru.vreg_reads;
+    c.reuse["vmem_reg_writes"] += ru.vreg_writes;
   }
 }
 
@@ -273,6 +360,13 @@ void GoldenCore::run(const FixedBatch& b, Counters& c) {
   const int nt = std::min(threads_, std::max(1, P / 16));
   while (true) {
     trace_region(pc, t, t_end, tr);
+    // A thread owns whole sample batches of the region's windows (the reuse counts union them).
+    int64_t batch = 1;
+    for (const auto& op : tr)
+      if (op.order == isa::LoopOrder::TIME_BATCHED) batch = op.batch;
+    auto split = [&](int k) {
+      return k == nt ? P : static_cast<int>(int64_t{P} * k / nt / batch * batch);
+    };
     if (nt <= 1) {
       run_samples(tr, b, 0, P, c);
     } else {
@@ -282,8 +376,7 @@ void GoldenCore::run(const FixedBatch& b, Counters& c) {
         tc[static_cast<size_t>(k)].spikes_per_layer.assign(L, 0);
         tc[static_cast<size_t>(k)].ac_per_layer.assign(L, 0);
         th.emplace_back([&, k] {
-          run_samples(tr, b, static_cast<int>(int64_t{P} * k / nt), static_cast<int>(int64_t{P} * (k + 1) / nt),
-                      tc[static_cast<size_t>(k)]);
+          run_samples(tr, b, split(k), split(k + 1), tc[static_cast<size_t>(k)]);
         });
       }
       for (auto& x : th) x.join();

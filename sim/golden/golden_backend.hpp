@@ -45,12 +45,24 @@ class GoldenCore {
     isa::Op op;
     uint32_t arg;
     uint32_t t;
+    // Inside a WIN window (docs/isa.md, "Windows"): the layer's loop order, the window's index
+    // in the region, whether t is the window's first step, and the window's sample batch.
+    isa::LoopOrder order = isa::LoopOrder::EVENT;
+    uint32_t window = 0;
+    bool first = true;
+    uint32_t batch = 1;
+  };
+  // The accesses a time_batched layer makes beyond the event counters (Counters::reuse).
+  struct Reuse {
+    std::vector<uint64_t> seen, ran;  // per (window, row) / (window, layer) of the current batch
+    int64_t batch = -1;
+    uint64_t bias_reads = 0, wreg_writes = 0, wreg_reads = 0, psum = 0, vreg_reads = 0, vreg_writes = 0;
   };
   void trace_region(uint32_t& pc, uint32_t& t, uint32_t& t_end, std::vector<TraceOp>& out) const;
   void run_samples(const std::vector<TraceOp>& tr, const FixedBatch& b, int begin, int end, Counters& c);
   void clear_sample(int p);
   void encode(int p, uint32_t t, const FixedBatch& b, Counters& c);
-  void layer_step(int p, uint32_t l, uint32_t t, std::vector<int32_t>& psum, Counters& c);
+  void layer_step(int p, const TraceOp& op, std::vector<int32_t>& psum, Counters& c, Reuse& ru);
   void ets(uint32_t l, uint32_t n, const FixedBatch& b, Counters& c);
 
   isa::Network net_;
@@ -58,6 +70,8 @@ class GoldenCore {
   size_t n_in_ = 0;
   GoldenState st_;
   SpikeTrace* trace_ = nullptr;
+  std::vector<uint32_t> row_base_;  // first trace row of every layer (segments concatenated)
+  uint32_t rows_ = 0;
 };
 
 class GoldenBackend : public Backend {

@@ -111,6 +111,43 @@ TEST(Map, SramCapacityErrorsNameLayerAndCore) {
   EXPECT_THAT(error_of([&] { passes::map_to_arch(l2, a); }), HasSubstr("weight_bits 16 exceeds the 8 bits"));
 }
 
+// Issue 14: on a time_batched spec map checks the psum registers and the spike buffer the
+// windows need (one line naming the field), and schedule emits WIN W, B and LAYER l, tb.
+TEST(Map, TimeBatchedChecksBufferSpaceAndSchedulesWindows) {
+  passes::CompileState st;
+  st.arch = test_arch();
+  st.arch.dataflow = arch::Dataflow::TIME_BATCHED;
+  st.arch.time_batch = {4, 8, 32, 1 << 30};
+  st.snn = tiny_snn(4, 6, 10, 0.6, 0.2, 12, 5);
+  passes::run_pipeline(passes::snn_pipeline(), st);
+  const auto& code = st.program.nets[0].code;
+  isa::LoopSchedule s{4, 8, {}};
+  EXPECT_EQ(code, isa::canonical_code(2, 12, 5, 1, 0, s));
+  EXPECT_EQ(code[2], (isa::Instr{isa::Op::WIN, 4, 8}));
+  EXPECT_EQ(code[4], (isa::Instr{isa::Op::LAYER, 0, 1}));
+  const uint64_t need = st.program.meta["arch"]["time_batch"]["spike_buffer_bytes_needed"].get<uint64_t>();
+  EXPECT_GT(need, 0u);
+  const std::string bytes = isa::serialize_program(st.program);
+  EXPECT_EQ(bytes[4], 2);
+  const std::string text = isa::disassemble(st.program);
+  EXPECT_THAT(text, HasSubstr("WIN 4, 8"));
+  EXPECT_THAT(text, HasSubstr("LAYER 1, tb"));
+  EXPECT_EQ(isa::serialize_program(isa::assemble(text, "w.s")), bytes);
+  // Exactly the need fits; one byte less does not.
+  st.arch.time_batch.spike_buffer_bytes = need;
+  EXPECT_NO_THROW(passes::run_pipeline(passes::snn_pipeline(), st));
+  st.arch.time_batch.spike_buffer_bytes = need - 1;
+  EXPECT_THAT(error_of([&] { passes::run_pipeline(passes::snn_pipeline(), st); }),
+              HasSubstr("time_batch.spike_buffer of architecture"));
+  st.arch.time_batch = {4, 8, 31, 1 << 30};
+  EXPECT_THAT(error_of([&] { passes::run_pipeline(passes::snn_pipeline(), st); }),
+              HasSubstr("time_batch.psum_entries is 31, a window of time_window 4 x sample_batch 8 needs 32"));
+  st.arch.dataflow = arch::Dataflow::EVENT;  // the event program is version 1 as before
+  passes::run_pipeline(passes::snn_pipeline(), st);
+  EXPECT_EQ(isa::serialize_program(st.program)[4], 1);
+  EXPECT_FALSE(st.program.meta["arch"].contains("time_batch"));
+}
+
 TEST(Pipeline, EmitsTheCanonicalProgramAndRoundTrips) {
   passes::CompileState st;
   st.arch = test_arch();

@@ -4,6 +4,7 @@
 // admission rule; and whole-machine cases through the rtl backend against golden, with a
 // hand-counted cycle total.
 #include "compiler/isa/numerics.hpp"
+#include "compiler/isa/random_program.hpp"
 #include "rtl/tb/rtl_backend.hpp"
 #include "rtl/tb/unit_benches.hpp"
 #include "sim/golden/golden_backend.hpp"
@@ -316,6 +317,24 @@ TEST(RtlMachine, ThresholdExactlyAndHandCountedCycles) {
   EXPECT_EQ(rr.counters.stalls.at("spike_drain"), 2u);
   EXPECT_EQ(rr.counters.stalls.at("fifo_full"), 0u);
   EXPECT_EQ(rr.raw[0], 1);  // σ = acc of OUT neuron 0 = one spike × weight 1
+}
+
+// Issue 14: the RTL runs the event dataflow only; a time_batched program is refused with one
+// line (docs/verification.md, "Dataflows").
+TEST(RtlMachine, RefusesTimeBatchedPrograms) {
+  isa::LoopSchedule s;
+  s.window = 2;
+  s.batch = 2;
+  const isa::Program p = isa::reschedule(isa::random_program(3), s);
+  try {
+    rtl::RtlBackend r(p, small_arch(), no_hash());
+    ADD_FAILURE() << "a time_batched program was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("the RTL runs only the event dataflow"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  EXPECT_NO_THROW(rtl::RtlBackend(isa::random_program(3), small_arch(), no_hash()));
 }
 
 TEST(RtlMachine, SeveralWidthsSaturationAndEtsCutInOneLsb) {

@@ -20,13 +20,17 @@ TEST(IsaEncoding, DecodeInvertsEncode) {
   std::mt19937 g(5);
   for (int k = 0; k < 20000; ++k) {
     Instr in;
-    in.op = static_cast<Op>(g() % 8);
+    in.op = static_cast<Op>(g() % 9);
     switch (in.op) {
       case Op::SETT:
+      case Op::WIN:
         in.a = g() % 8192;
         in.b = g() % 8192;
         break;
-      case Op::LAYER: in.a = g() % 256; break;
+      case Op::LAYER:
+        in.a = g() % 256;
+        in.b = g() % 2;
+        break;
       case Op::LOOP: in.a = g() % 65536; break;
       case Op::ETS:
         in.a = g() % 256;
@@ -42,9 +46,11 @@ TEST(IsaEncoding, DecodeInvertsEncode) {
   EXPECT_EQ((Instr{Op::SETT, 3, 5}.encode()), (3u << 26) | (3u << 13) | 5u);
   EXPECT_EQ((Instr{Op::ETS, 2, 7}.encode()), (7u << 26) | (2u << 8) | 7u);
   EXPECT_EQ((Instr{Op::LOOP, 0xBEEF, 0}.encode()), (6u << 26) | 0xBEEFu);
-  EXPECT_THROW(Instr::decode(8u << 26, "t"), Error);                // unknown opcode
+  EXPECT_EQ((Instr{Op::WIN, 4, 8}.encode()), (8u << 26) | (4u << 13) | 8u);
+  EXPECT_EQ((Instr{Op::LAYER, 3, 1}.encode()), (5u << 26) | 0x100u | 3u);
+  EXPECT_THROW(Instr::decode(9u << 26, "t"), Error);                // unknown opcode
   EXPECT_THROW(Instr::decode((4u << 26) | 1u, "t"), Error);         // ENC with a payload
-  EXPECT_THROW(Instr::decode((5u << 26) | 0x100u, "t"), Error);     // LAYER bit 8
+  EXPECT_THROW(Instr::decode((5u << 26) | 0x200u, "t"), Error);     // LAYER bit 9
   EXPECT_THROW(Instr::decode((6u << 26) | 0x10000u, "t"), Error);   // LOOP bit 16
   EXPECT_THROW(Instr::decode((7u << 26) | 0x10000u, "t"), Error);   // ETS bit 16
   EXPECT_THROW((Instr{Op::SETT, 8192, 0}.encode()), Error);

@@ -88,8 +88,8 @@ TEST(ProgramFile, HeaderErrors) {
   b[0] = 'X';
   expect_error(error_of(b), "bad magic");
   b = good;
-  put_u32(b, 4, 2);
-  expect_error(error_of(b), "unknown version 2");
+  put_u32(b, 4, 3);
+  expect_error(error_of(b), "unknown version 3 (expected 1 or 2)");
   b = good;
   b[b.size() - 3] ^= 0x10;  // a META byte
   expect_error(error_of(b), "CRC32 mismatch");
