@@ -32,6 +32,18 @@ uint64_t Controller::count_active() const {
   return n;
 }
 
+uint64_t Controller::count_batches() const {
+  uint64_t n = 0;
+  const auto& a = m_.st.active;
+  for (size_t b0 = 0; b0 < a.size(); b0 += batch_)
+    for (size_t p = b0; p < std::min(a.size(), b0 + batch_); ++p)
+      if (a[p]) {
+        ++n;
+        break;
+      }
+  return n;
+}
+
 bool Controller::layer_done() const {
   for (uint32_t c = 0; c < m_.cfg.tm.cores; ++c)
     if (core_fin[c].read() != fin_expected_) return false;
@@ -135,32 +147,48 @@ void Controller::issue() {
   switch (in.op) {
     case Op::NOP: ++pc_; break;
     case Op::CLR:
-      m_.st.clear(*m_.cfg.net, m_.st.in.n_samples());
+      m_.st.clear(*m_.cfg.net, m_.st.in.n_samples(), m_.st.slots);
       t_ = 1, t_end_ = 0;
+      win_ = 1, in_win_ = false;
       ++pc_;
       break;
     case Op::SETT:
       t_ = in.a, t_end_ = in.b;
+      win_ = 1, in_win_ = false;
+      ++pc_;
+      break;
+    case Op::WIN:
+      win_ = std::min(in.a, t_ <= t_end_ ? t_end_ - t_ + 1 : 1u);
+      batch_ = in.b;
+      in_win_ = true;
       ++pc_;
       break;
     case Op::LOOP:
-      t_ = (t_ + 1) & 0xFFFF;  // t is u16
+      t_ = (t_ + win_) & 0xFFFF;  // t is u16
+      win_ = 1, in_win_ = false;
       pc_ = t_ <= t_end_ ? in.a : pc_ + 1;
       break;
     case Op::ENC:
       ++pc_;
       if (count_active() == 0) break;
       cmd_t.write(t_);
+      cmd_n.write(win_);
       enc_go.write(++seq_);
       state_ = State::WAIT_ENC;
       break;
     case Op::LAYER: {
       ++pc_;
-      layer_steps_ = count_active();
+      // The cores' steps: one per (step, active sample), or per non-empty sample batch of a
+      // time_batched window.
+      const bool tb = in_win_ && in.b == static_cast<uint32_t>(isa::LoopOrder::TIME_BATCHED);
+      layer_steps_ = tb ? count_batches() : count_active() * win_;
       if (layer_steps_ == 0) break;
       layer_ = in.a;
       for (uint32_t c = 0; c < m_.cfg.tm.cores; ++c) m_.core_steps[c].clear();
       cmd_a.write(in.a);
+      cmd_b.write(tb ? 1u : 0u);
+      cmd_n.write(win_);
+      cmd_batch.write(batch_);
       layer_go.write(++seq_);
       fin_expected_ = (uint64_t{seq_} << 32) | (layer_steps_ - 1);
       layer_issue_cycle_ = cycle_now();

@@ -16,6 +16,9 @@ class Controller : public ClockedModule {
   sc_core::sc_vector<sc_core::sc_in<uint64_t>> core_fin{"core_fin", kMaxCores};
   sc_core::sc_out<uint32_t> enc_go{"enc_go"}, layer_go{"layer_go"}, ets_go{"ets_go"}, halt{"halt"};
   sc_core::sc_out<uint32_t> cmd_a{"cmd_a"}, cmd_b{"cmd_b"}, cmd_t{"cmd_t"}, pc_o{"pc_o"};
+  // The window registers (docs/isa.md, "Windows"): steps of the current window (1 outside one)
+  // and its sample batch; LAYER puts its loop order on cmd_b.
+  sc_core::sc_out<uint32_t> cmd_n{"cmd_n"}, cmd_batch{"cmd_batch"};
 
   Controller(sc_core::sc_module_name n, Snpu& m);
 
@@ -26,6 +29,7 @@ class Controller : public ClockedModule {
   bool layer_done() const;
   void finish_layer();
   uint64_t count_active() const;
+  uint64_t count_batches() const;
   void fail_run(const std::string& what);
 
   Snpu& m_;
@@ -34,6 +38,8 @@ class Controller : public ClockedModule {
   uint64_t start_cycle_ = 0, layer_issue_cycle_ = 0, layer_steps_ = 0, executed_ = 0;
   uint64_t fin_expected_ = 0;
   uint32_t layer_ = 0;
+  uint32_t win_ = 1, batch_ = 1;
+  bool in_win_ = false;
   sc_core::sc_event_or_list fin_events_;
   uint32_t fin_events_cores_ = 0;
 };

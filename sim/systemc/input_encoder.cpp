@@ -9,17 +9,20 @@ InputEncoder::InputEncoder(sc_core::sc_module_name n, Snpu& m) : ClockedModule(n
   dont_initialize();
 }
 
-void InputEncoder::encode_all(uint32_t t) {
+// Steps t .. t+n-1 (a window, docs/isa.md "Windows"; n = 1 outside one) into slots 0 .. n-1.
+void InputEncoder::encode_all(uint32_t t0, uint32_t n) {
   MachineState& st = m_.st;
   Counters& c = m_.enc_stats;
   const isa::Consts& k = m_.cfg.net->consts;
   const size_t n_in = k.n_inputs;
   uint64_t samples = 0;
-  for (size_t p = 0; p < st.active.size(); ++p) {
+  for (size_t p = 0; p < st.active.size(); ++p)
+    for (uint32_t w = 0; w < n; ++w) {
     if (!st.active[p]) continue;
     ++samples;
+    const uint32_t t = t0 + w;
     const num::Rate* q = st.in.in.data() + p * n_in;
-    int8_t* sp = st.sin.data() + p * n_in;
+    int8_t* sp = st.sin.data() + st.slot_sample(w, p) * n_in;
     uint64_t fired = 0;
     if (k.coding == isa::Coding::POISSON) {
       const uint32_t sid = st.in.sample_id[p];
@@ -51,7 +54,7 @@ void InputEncoder::step() {
       return;
     }
     seq_ = go.read();
-    encode_all(cmd_t.read());
+    encode_all(cmd_t.read(), cmd_n.read());
     busy_ = true;
     m_.units.encoder += skip ? left_ + 1 : 1;
   } else if (skip) {

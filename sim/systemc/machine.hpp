@@ -31,13 +31,22 @@ struct MachineState {
   FixedBatch in;  // input buffer (DMA target)
   std::vector<std::vector<num::Vmem>> v;   // per layer, n_samples × n_out (IF)
   std::vector<std::vector<num::Acc>> acc;  // per layer (OUT)
-  std::vector<std::vector<uint8_t>> s;     // per layer (IF), spikes of the current step
+  // Spike vectors of the steps of the current window (docs/isa.md, "Windows"): slot k is step
+  // t + k; one slot without windows. Per layer (IF) slots × n_samples × n_out, and the inputs
+  // slots × n_samples × n_inputs.
+  std::vector<std::vector<uint8_t>> s;
   std::vector<uint32_t> enc;
   std::vector<int8_t> sin;
   std::vector<uint8_t> active;
   std::vector<uint16_t> t_act;
-  void clear(const isa::Network& net, int n_samples);  // CLR
+  uint32_t slots = 1;
+  size_t samples() const { return active.size(); }
+  size_t slot_sample(uint32_t k, size_t p) const { return size_t{k} * samples() + p; }
+  // `slots`: the largest window of the program (1 without WIN).
+  void clear(const isa::Network& net, int n_samples, uint32_t slots = 1);  // CLR
 };
+// The largest WIN window of a network's code, 1 without one.
+uint32_t window_slots(const isa::Network& net);
 
 // One core's record of one layer step (docs/architecture.md, stalls on the critical core).
 struct StepRecord {

@@ -10,6 +10,7 @@
 #include "sim/systemc/machine.hpp"
 #include "sim/systemc/spike_fifo.hpp"
 #include "sim/systemc/spike_link.hpp"
+#include "sim/systemc/timing.hpp"
 
 #include <vector>
 
@@ -18,6 +19,8 @@ namespace spikenerf::sim::sc {
 class NeuronCore : public ClockedModule {
  public:
   sc_core::sc_in<uint32_t> run_seq{"run_seq"}, go{"go"}, cmd_a{"cmd_a"};
+  // LAYER's loop order (1 time_batched), the window's steps and its sample batch.
+  sc_core::sc_in<uint32_t> cmd_b{"cmd_b"}, cmd_n{"cmd_n"}, cmd_batch{"cmd_batch"};
   sc_core::sc_vector<sc_core::sc_in<uint64_t>> fin_in{"fin_in", kMaxCores};
   sc_core::sc_out<uint64_t> fin{"fin"};
 
@@ -31,7 +34,14 @@ class NeuronCore : public ClockedModule {
   enum class Phase { FIRST, FETCH, WB, TAIL };
   void step() override;
   void begin_step();
-  void compute(size_t p);  // the functional layer step of sample p on this core's neurons
+  void compute(size_t p, uint32_t k);  // the functional layer step of sample p at window slot k
+  void compute_tb(size_t i);           // batch i of a time_batched window (docs/architecture.md)
+  // psum_ of sample p at slot k over this core's neurons; returns the spikes; marks `rows`.
+  uint64_t accumulate(size_t p, uint32_t k, std::vector<uint8_t>* rows);
+  // The neuron update of (p, k) from psum_: spikes counted per chunk into `fired` (and their
+  // spike-vector ids into `ids` per chunk when they travel through the router).
+  void update(size_t p, uint32_t k, uint32_t* fired, std::vector<std::vector<uint32_t>>* ids);
+  bool tick_pushes();      // cycle-stepped time_batched step: one cycle
   bool tick_cycle();       // cycle-stepped mode: one cycle; true when it is the last one
   void beat();             // one beat of the weight macro for the current spike's row
   bool spikes_gone() const;  // nothing in the FIFO, nothing on the links after this cycle
@@ -46,8 +56,22 @@ class NeuronCore : public ClockedModule {
   State state_ = State::IDLE;
   uint32_t seq_ = 0, layer_ = 0;
   bool disabled_ = false;
-  std::vector<uint32_t> samples_;  // active samples of this LAYER, packet order
-  size_t i_ = 0;                   // current step (index into samples_)
+  // The steps of this LAYER: (sample, slot) pairs, slot-major, or the non-empty sample batches
+  // of a time_batched window (offset and count into batch_samples_).
+  struct Item {
+    uint32_t p, k;
+  };
+  std::vector<Item> items_;
+  std::vector<uint32_t> batch_samples_;
+  bool tb_ = false;
+  uint32_t win_n_ = 1;
+  size_t n_steps_ = 0;
+  size_t i_ = 0;                   // current step
+  std::vector<Push> pushes_;       // time_batched: the step's FIFO pushes
+  size_t push_i_ = 0;
+  uint64_t item_left_ = 0;
+  std::vector<uint8_t> rows_;
+  uint64_t tb_weight_fetch_ = 0;
   uint64_t fin_value_ = 0;
   CoreSlice slice_;
   uint64_t n_spk_ = 0;

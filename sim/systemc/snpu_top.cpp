@@ -20,6 +20,8 @@ SnpuTop::SnpuTop(sc_core::sc_module_name n, const std::string& vcd_path) : sc_co
   ctrl.cmd_a(cmd_a);
   ctrl.cmd_b(cmd_b);
   ctrl.cmd_t(cmd_t);
+  ctrl.cmd_n(cmd_n);
+  ctrl.cmd_batch(cmd_batch);
   ctrl.pc_o(pc);
   for (uint32_t c = 0; c < kMaxCores; ++c) ctrl.core_fin[c](fin[c]);
 
@@ -30,6 +32,7 @@ SnpuTop::SnpuTop(sc_core::sc_module_name n, const std::string& vcd_path) : sc_co
   enc.clk(clk);
   enc.go(enc_go);
   enc.cmd_t(cmd_t);
+  enc.cmd_n(cmd_n);
   enc.done(enc_done);
 
   for (uint32_t c = 0; c < kMaxCores; ++c) {
@@ -39,6 +42,9 @@ SnpuTop::SnpuTop(sc_core::sc_module_name n, const std::string& vcd_path) : sc_co
     k.run_seq(run_seq);
     k.go(layer_go);
     k.cmd_a(cmd_a);
+    k.cmd_b(cmd_b);
+    k.cmd_n(cmd_n);
+    k.cmd_batch(cmd_batch);
     for (uint32_t d = 0; d < kMaxCores; ++d) k.fin_in[d](fin[d]);
     k.fin(fin[c]);
   }

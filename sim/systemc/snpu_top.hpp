@@ -33,6 +33,7 @@ class SnpuTop : public sc_core::sc_module {
   sc_core::sc_signal<uint32_t> enc_go{"enc_go"}, enc_done{"enc_done"}, layer_go{"layer_go"};
   sc_core::sc_signal<uint32_t> ets_go{"ets_go"}, ets_done{"ets_done"}, halt{"halt"};
   sc_core::sc_signal<uint32_t> cmd_a{"cmd_a"}, cmd_b{"cmd_b"}, cmd_t{"cmd_t"}, pc{"pc"};
+  sc_core::sc_signal<uint32_t> cmd_n{"cmd_n"}, cmd_batch{"cmd_batch"};
   sc_core::sc_vector<sc_core::sc_signal<uint64_t>> fin{"fin", kMaxCores};
   std::vector<SpikeFifo> fifos = std::vector<SpikeFifo>(kMaxCores);
   std::vector<SpikeLink> links = std::vector<SpikeLink>(kMaxCores);

@@ -71,7 +71,7 @@ BackendResult SystemcBackend::run_packet(const FixedBatch& b) {
   const uint32_t lay[4] = {o.sigma_layer, o.rgb_layer, o.rgb_layer, o.rgb_layer};
   const uint32_t neu[4] = {o.sigma_neuron, o.rgb_neuron, o.rgb_neuron + 1, o.rgb_neuron + 2};
   for (int k = 0; k < 4; ++k) m.out_layer[k] = lay[k], m.out_neuron[k] = neu[k];
-  m.st.clear(net, b.n_samples());  // the memories come up in the CLR state
+  m.st.clear(net, b.n_samples(), sc::window_slots(net));  // the memories come up in the CLR state
   m.ctrl_stats = m.enc_stats = m.ets_stats = m.dma_stats = Counters{};
   for (auto& c : m.core_stats) c = Counters{};
   m.units = sc::UnitStats{};

@@ -33,29 +33,43 @@ CoreSlice core_slice(uint32_t n_out, uint32_t c, const Timing& tm) {
   return s;
 }
 
-CoreStep core_step(uint64_t n_spk, const std::vector<uint32_t>& f, const Timing& tm, uint64_t H) {
+CoreStep fifo_steps(const std::vector<Push>& pushes, uint64_t D, uint64_t H) {
   CoreStep r;
-  const uint64_t A = chunk_cycles(n_spk, tm);
-  const uint64_t D = tm.fifo_depth;
   uint64_t occ = 0;
   uint64_t last_pop = 0;  // cycle of the FIFO's last pop: the push cycle plus what it left
-  for (uint32_t fk : f) {
-    occ = occ > A ? occ - A : 0;                  // drained during the chunk
+  for (const Push& x : pushes) {
+    const uint64_t fk = x.fired;
+    occ = occ > x.cycles ? occ - x.cycles : 0;          // drained during the work
     const uint64_t s = occ + fk > D ? occ + fk - D : 0;  // fifo_full stall before the write
     occ = occ - s + fk;
-    r.T += A + s;  // the chunk's write-back (its push) is cycle T
+    r.T += x.cycles + s;  // the push is cycle T
     r.fifo_full += s;
     r.fired += fk;
     if (fk > 0) last_pop = r.T + occ;
   }
-  const uint64_t chunks = f.size();
-  r.weight_fetch = chunks * n_spk * (tm.wf - 1);
-  r.bank_conflict = chunks * (tm.vm - 1);
   // A spike popped in cycle X leaves the router's last link in cycle X + H; the step ends when
-  // the core's last spike has (or with its last chunk, if that is later).
+  // the core's last spike has (or with its last push, if that is later).
   if (r.fired > 0) r.spike_drain = std::max(r.T, last_pop + H) - r.T;
   r.T += r.spike_drain;
   return r;
+}
+
+CoreStep core_step(uint64_t n_spk, const std::vector<uint32_t>& f, const Timing& tm, uint64_t H) {
+  std::vector<Push> pushes;
+  pushes.reserve(f.size());
+  for (uint32_t fk : f) pushes.push_back({chunk_cycles(n_spk, tm), fk});
+  CoreStep r = fifo_steps(pushes, tm.fifo_depth, H);
+  const uint64_t chunks = f.size();
+  r.weight_fetch = chunks * n_spk * (tm.wf - 1);
+  r.bank_conflict = chunks * (tm.vm - 1);
+  return r;
+}
+
+void tb_chunk_pushes(uint64_t S, uint64_t U, uint64_t n_spk, const std::vector<uint32_t>& fired, const Timing& tm,
+                     std::vector<Push>& out) {
+  const uint64_t rows = U * tm.wf + n_spk - U;  // U ≤ n_spk: a row with a spike has an add
+  for (size_t u = 0; u < fired.size(); ++u) out.push_back({u == 0 ? 1 + S + rows + 1 : 1, fired[u]});
+  out.push_back({S, 0});
 }
 
 }  // namespace spikenerf::sim::sc

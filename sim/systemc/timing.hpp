@@ -53,6 +53,24 @@ struct CoreStep {
 // `fired_per_chunk[k]` = f_k; its size is chunks_c. H = H_c, the core's router path in cycles.
 CoreStep core_step(uint64_t n_spk, const std::vector<uint32_t>& fired_per_chunk, const Timing& tm, uint64_t H);
 
+// The spike FIFO recurrence over a sequence of pushes: `cycles` of work end with the push of
+// `fired` spikes (a chunk's write-back in the event order; one neuron update of a
+// time_batched window), then the drain through the router (docs/architecture.md).
+struct Push {
+  uint64_t cycles = 0;
+  uint32_t fired = 0;
+};
+CoreStep fifo_steps(const std::vector<Push>& pushes, uint64_t depth, uint64_t H);
+
+// One chunk of a time_batched batch step (docs/architecture.md, "Dataflows"): the bias read
+// and psum clear (1), the S membrane loads into the lane registers (one vmem row per cycle),
+// each of the U rows with a spike in the batch's window wf beats plus one cycle per further
+// (step, sample) adding it (n_spk adds in all), then the n·S neuron updates (one (step,
+// sample) per cycle, each pushing its spikes) and the S membrane write-backs.
+// `fired[u]` = spikes of update u (step-major); appended to `out`.
+void tb_chunk_pushes(uint64_t S, uint64_t U, uint64_t n_spk, const std::vector<uint32_t>& fired, const Timing& tm,
+                     std::vector<Push>& out);
+
 inline uint64_t enc_cycles(uint64_t n_inputs, const Timing& tm) { return ceil_div(n_inputs, tm.enc_lanes); }
 inline uint64_t ets_cycles(uint64_t rays, uint64_t spr, const Timing& tm) { return ceil_div(rays, tm.ets_lanes) * spr; }
 

@@ -10,25 +10,49 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 using namespace spikenerf;
 using namespace spikenerf::sim;
+
+namespace {
+// Random program `seed` built for `a`, one batch of 3 × 4 samples, golden's event run of it
+// with its spike trace tallied over grid `g`.
+struct Traced {
+  isa::Program p;
+  int net = 0;
+  SampleBatch b;
+  std::unique_ptr<DataflowTally> tally;
+  BackendResult ev;
+};
+std::unique_ptr<Traced> traced(uint64_t seed, const arch::ArchSpec& a, const DataflowGrid& g) {
+  auto r = std::make_unique<Traced>();
+  r->p = isa::random_program(seed);
+  r->p.arch_hash = arch::arch_hash(a);
+  r->net = static_cast<int>(seed % r->p.nets.size());
+  r->b = random_batch(seed, r->p, r->net, 3, 4);
+  r->tally = std::make_unique<DataflowTally>(r->p, g);
+  GoldenBackend gold(r->p);
+  gold.set_dataflow_tally(r->tally.get());
+  r->ev = gold.run(r->b);
+  return r;
+}
+}  // namespace
 
 TEST(DataflowModel, EventCountsEqualSystemcCounters) {
   const arch::ArchSpec a = arch::load_arch_named("default");
   const arch::EnergyTable t = arch::load_energy_named("45nm");
   for (uint64_t seed = 1; seed <= 60; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    isa::Program p = isa::random_program(seed);
-    p.arch_hash = arch::arch_hash(a);
-    const int net = static_cast<int>(seed % p.nets.size());
-    const SampleBatch b = random_batch(seed, p, net, 3, 4);
     DataflowGrid g;
     g.windows = {1, 2, 5};
     g.batches = {1, 3};
-    DataflowTally tally(p, g);
-    GoldenBackend gold(p);
-    gold.set_dataflow_tally(&tally);
-    const BackendResult want = gold.run(b);
+    const auto tr = traced(seed, a, g);
+    const isa::Program& p = tr->p;
+    const int net = tr->net;
+    const SampleBatch& b = tr->b;
+    const DataflowTally& tally = *tr->tally;
+    const BackendResult& want = tr->ev;
     SystemcBackend sc(p, a);
     const BackendResult got = sc.run(b);
     ASSERT_EQ(got.raw, want.raw);
@@ -55,4 +79,49 @@ TEST(DataflowModel, EventCountsEqualSystemcCounters) {
     for (const char* k : {"weight_sram", "vmem_sram", "bias_sram", "registers", "spike_buffer", "ac_lanes"})
       EXPECT_DOUBLE_EQ(m.per_component.at(k), e.per_component.at(k)) << k;
   }
+}
+
+// Issue 14: the time_batched counts the model derives from the event run's trace equal the
+// counters systemc measures running the program rescheduled for that window and batch; priced,
+// the memory and register terms agree.
+TEST(DataflowModel, TimeBatchedCountsEqualSystemcCounters) {
+  const arch::ArchSpec a = arch::load_arch_named("default");
+  const arch::EnergyTable t = arch::load_energy_named("45nm");
+  uint64_t saved = 0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    isa::LoopSchedule s;
+    s.window = 1 + static_cast<uint32_t>(seed % 5);
+    s.batch = 1 + static_cast<uint32_t>(seed % 3);
+    DataflowGrid g;
+    g.windows = {s.window};
+    g.batches = {s.batch};
+    const auto tr = traced(seed, a, g);
+    const isa::Program& p = tr->p;
+    const isa::Program q = isa::reschedule(p, s);
+    const DataflowTally& tally = *tr->tally;
+    const BackendResult& ev = tr->ev;
+    SystemcBackend sc(q, a);
+    const BackendResult got = sc.run(tr->b);
+    ASSERT_EQ(got.raw, ev.raw);
+    const Counters& c = got.counters;
+    const SnnAccesses m = dataflow_accesses(tally, 0, Dataflow::TIME_BATCHED, ev.counters, p, a);
+    EXPECT_DOUBLE_EQ(m.weight_rd, static_cast<double>(c.weight_reads) * a.weight_bits);
+    EXPECT_DOUBLE_EQ(m.vmem_rd, static_cast<double>(c.vmem_reads) * a.vmem_bits);
+    EXPECT_DOUBLE_EQ(m.vmem_wr, static_cast<double>(c.vmem_writes) * a.vmem_bits);
+    EXPECT_DOUBLE_EQ(m.bias_rd, static_cast<double>(c.reuse.at("bias_reads")) * 32);
+    EXPECT_DOUBLE_EQ(m.psum.reads, static_cast<double>(c.reuse.at("psum_reads")));
+    EXPECT_DOUBLE_EQ(m.psum.writes, static_cast<double>(c.reuse.at("psum_writes")));
+    EXPECT_DOUBLE_EQ(m.weight.reads, static_cast<double>(c.reuse.at("weight_reg_reads")));
+    EXPECT_DOUBLE_EQ(m.weight.writes, static_cast<double>(c.reuse.at("weight_reg_writes")));
+    EXPECT_DOUBLE_EQ(m.vmem.reads, static_cast<double>(c.reuse.at("vmem_reg_reads")));
+    EXPECT_DOUBLE_EQ(m.vmem.writes, static_cast<double>(c.reuse.at("vmem_reg_writes")));
+    // energy_arch prices the measured counters with the model's rows.
+    const ArchEnergy em = snn_price(m, p, a, t);
+    const ArchEnergy ec = snn_price(snn_event_accesses(c, q, a), q, a, t);
+    for (const char* k : {"weight_sram", "vmem_sram", "bias_sram", "registers", "ac_lanes"})
+      EXPECT_DOUBLE_EQ(em.per_component.at(k), ec.per_component.at(k)) << k;
+    saved += ev.counters.weight_reads - c.weight_reads;
+  }
+  EXPECT_GT(saved, 0u);
 }

@@ -221,6 +221,61 @@ arch::ArchSpec random_arch(std::mt19937_64& g) {
   }
   return a;
 }
+
+// The counters no dataflow changes: systemc against golden.
+void expect_same_work(const Counters& x, const Counters& y) {
+  EXPECT_EQ(x.ac, y.ac);
+  EXPECT_EQ(x.spikes, y.spikes);
+  EXPECT_EQ(x.input_spikes, y.input_spikes);
+  EXPECT_EQ(x.saturations, y.saturations);
+  EXPECT_EQ(x.bias_add, y.bias_add);
+  EXPECT_EQ(x.sample_steps, y.sample_steps);
+  EXPECT_EQ(x.rng_calls, y.rng_calls);
+  EXPECT_EQ(x.ets_stopped, y.ets_stopped);
+  EXPECT_EQ(x.ets_continued, y.ets_continued);
+  EXPECT_EQ(x.spikes_per_layer, y.spikes_per_layer);
+  EXPECT_EQ(x.ac_per_layer, y.ac_per_layer);
+}
+
+// One random case: program p on a random arch (drawn from g) with a random batch, through
+// golden and systemc with idle skipping and then cycle-stepped. ok = false (with a failure)
+// when a run throws.
+struct Case {
+  arch::ArchSpec a;
+  int samples = 0;
+  BackendResult want, got, ticked;
+  bool ok = true;
+};
+Case run_case(isa::Program p, uint64_t seed, std::mt19937_64& g) {
+  Case r;
+  r.a = random_arch(g);
+  p.arch_hash = arch::arch_hash(r.a);
+  const int net = static_cast<int>(g() % p.nets.size());
+  const int rays = 1 + static_cast<int>(g() % 3), spr = 1 + static_cast<int>(g() % 5);
+  r.samples = rays * spr;
+  const SampleBatch b = random_batch(seed, p, net, rays, spr);
+  GoldenBackend gold(p);
+  r.want = gold.run(b);
+  SystemcBackend sc(p, r.a);
+  for (bool skip : {true, false}) {
+    sc.set_skip_idle(skip);
+    try {
+      (skip ? r.got : r.ticked) = sc.run(b);
+    } catch (const Error& e) {
+      ADD_FAILURE() << "seed " << seed << " arch " << r.a.name << (skip ? "" : " cycle-stepped") << ": " << e.what();
+      r.ok = false;
+      return r;
+    }
+  }
+  // Bit for bit against golden, in both modes.
+  for (const BackendResult* x : {&r.got, &r.ticked})
+    if (x->raw != r.want.raw || x->t_actual != r.want.t_actual) {
+      ADD_FAILURE() << "seed " << seed << " arch " << r.a.name << (x == &r.got ? "" : " cycle-stepped")
+                    << ": outputs differ from golden";
+      r.ok = false;
+    }
+  return r;
+}
 }  // namespace
 
 // Acceptance 1: ≥ 200 random (program, input, seed, arch) cases, bit for bit against golden.
@@ -232,53 +287,20 @@ TEST(SystemcProperty, BitIdenticalToGolden) {
   for (uint64_t seed = 1; cases < 220; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937_64 g(seed * 0x9E3779B97F4A7C15ull);
-    isa::Program p = isa::random_program(seed);
-    const arch::ArchSpec a = random_arch(g);
-    p.arch_hash = arch::arch_hash(a);
-    const int net = static_cast<int>(g() % p.nets.size());
-    const int rays = 1 + static_cast<int>(g() % 3), spr = 1 + static_cast<int>(g() % 5);
-    const SampleBatch b = random_batch(seed, p, net, rays, spr);
-    GoldenBackend gold(p);
-    const BackendResult want = gold.run(b);
-    SystemcBackend sc(p, a);
-    BackendResult got;
-    try {
-      got = sc.run(b);
-    } catch (const Error& e) {
-      FAIL() << "seed " << seed << " arch " << a.name << ": " << e.what();
-    }
-    ASSERT_EQ(got.raw, want.raw) << "seed " << seed << " arch " << a.name;
-    ASSERT_EQ(got.t_actual, want.t_actual) << "seed " << seed;
+    const Case k = run_case(isa::random_program(seed), seed, g);
+    if (!k.ok) return;
+    const BackendResult &want = k.want, &got = k.got, &ticked = k.ticked;
     ASSERT_EQ(got.values, want.values) << "seed " << seed;
     const Counters &x = got.counters, &y = want.counters;
-    EXPECT_EQ(x.ac, y.ac);
-    EXPECT_EQ(x.spikes, y.spikes);
-    EXPECT_EQ(x.input_spikes, y.input_spikes);
-    EXPECT_EQ(x.saturations, y.saturations);
+    expect_same_work(x, y);
     EXPECT_EQ(x.weight_reads, y.weight_reads);
     EXPECT_EQ(x.vmem_reads, y.vmem_reads);
-    EXPECT_EQ(x.bias_add, y.bias_add);
-    EXPECT_EQ(x.sample_steps, y.sample_steps);
-    EXPECT_EQ(x.rng_calls, y.rng_calls);
-    EXPECT_EQ(x.ets_stopped, y.ets_stopped);
-    EXPECT_EQ(x.ets_continued, y.ets_continued);
-    EXPECT_EQ(x.spikes_per_layer, y.spikes_per_layer);
-    EXPECT_EQ(x.ac_per_layer, y.ac_per_layer);
     EXPECT_GT(x.cycles, 0u);
     uint64_t stalls = 0;
     for (const auto& kv : x.stalls) stalls += kv.second;
     EXPECT_LE(stalls, x.cycles);
-    {
-      sc.set_skip_idle(false);
-      BackendResult ticked;
-      try {
-        ticked = sc.run(b);
-      } catch (const Error& e) {
-        FAIL() << "seed " << seed << " arch " << a.name << " cycle-stepped: " << e.what();
-      }
-      EXPECT_EQ(ticked.raw, want.raw);
-      expect_same_timing(ticked.counters, x);
-    }
+    EXPECT_EQ(ticked.raw, want.raw);
+    expect_same_timing(ticked.counters, x);
     if (::testing::Test::HasFailure()) {
       ADD_FAILURE() << "failing seed " << seed;
       return;
@@ -286,4 +308,81 @@ TEST(SystemcProperty, BitIdenticalToGolden) {
     ++cases;
   }
   EXPECT_GE(cases, 200);
+}
+
+// Issue 14: random programs rescheduled with random windows W, batches B and per-layer loop
+// orders (docs/isa.md, "Windows") run bit-exact to golden in both modes, the two modes
+// cycle-equal (with the cores' stepped-vs-closed-form check), and, when the batch is one
+// hardware packet (the reuse counts are per packet), every dataflow counter equal to golden's.
+TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
+  int cases = 0, one_packet = 0;
+  uint64_t saved = 0;
+  for (uint64_t seed = 1; cases < 60; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937_64 g(seed * 0x2545F4914F6CDD1Dull);
+    const isa::Program e = isa::random_program(seed);
+    isa::LoopSchedule s;
+    s.window = 1 + static_cast<uint32_t>(g() % 5);
+    s.batch = 1 + static_cast<uint32_t>(g() % 4);
+    if (e.nets.size() == 1 && g() % 3 == 0)
+      for (size_t l = 0; l < e.nets[0].layers.size(); ++l)
+        s.order.push_back(g() % 2 ? isa::LoopOrder::TIME_BATCHED : isa::LoopOrder::EVENT);
+    const Case k = run_case(isa::reschedule(e, s), seed, g);
+    if (!k.ok) return;
+    const arch::ArchSpec& a = k.a;
+    const BackendResult &want = k.want, &got = k.got, &ticked = k.ticked;
+    const Counters &x = got.counters, &y = want.counters;
+    expect_same_work(x, y);
+    if (k.samples <= static_cast<int>(a.packet.samples)) {
+      ++one_packet;
+      EXPECT_EQ(x.weight_reads, y.weight_reads);
+      EXPECT_EQ(x.vmem_reads, y.vmem_reads);
+      EXPECT_EQ(x.vmem_writes, y.vmem_writes);
+      EXPECT_EQ(x.reuse, y.reuse);
+    }
+    saved += x.ac > x.weight_reads ? x.ac - x.weight_reads : 0;
+    EXPECT_EQ(ticked.raw, want.raw);
+    expect_same_timing(ticked.counters, x);
+    EXPECT_EQ(ticked.counters.reuse, x.reuse);
+    EXPECT_EQ(ticked.counters.weight_reads, x.weight_reads);
+    if (::testing::Test::HasFailure()) {
+      ADD_FAILURE() << "failing seed " << seed;
+      return;
+    }
+    ++cases;
+  }
+  EXPECT_GE(one_packet, 20);
+  EXPECT_GT(saved, 0u);
+}
+
+// A hand count of one time_batched window (docs/architecture.md, "Dataflows"): the hand
+// program (one input, n_if = 2 IF neurons that fire with the input, 4 OUT) with T = 2 in one
+// window W = 2, one sample, on the one-core tiny arch (wf = 1, vm = 1, H = 1).
+TEST(SystemcCycles, TimeBatchedWindowByHand) {
+  isa::Program p = hand_program(2, 2);
+  p.meta["T"] = 2;
+  p.meta["t_temp"] = 2;
+  isa::LoopSchedule s;
+  s.window = 2;
+  s.batch = 1;
+  p = isa::reschedule(p, s);
+  const FixedBatch b = one_sample();
+  GoldenBackend gold(p);
+  const BackendResult want = gold.run_fixed(b);
+  ASSERT_EQ(want.counters.input_spikes, 2u);  // the input spikes at t = 1 and t = 2
+  for (bool skip : {true, false}) {
+    SCOPED_TRACE(skip ? "idle skipping" : "cycle-stepped");
+    const BackendResult r = run_sc(p, tiny_arch(), b, skip);
+    EXPECT_EQ(r.raw, want.raw);
+    // LAYER 0 (tb): S = 1, U = 1 row, n_spk = 2. Pushes: 1 + S + (U·wf + n_spk − U) + 1 = 5
+    // cycles then 2 spikes (occ 2, last pop 7); 1 cycle then 2 spikes (occ 1 + 2 = 3, last pop
+    // 6 + 3 = 9); the write-back, 1 cycle: T = 7, the last spike leaves the link at 9 + H = 10.
+    // LAYER 1 (tb, OUT): U = 2 rows, n_spk = 4: 1 + 1 + (2 + 4 − 2) + 1 = 7, + 1, + 1 = 9.
+    // CLR 1, SETT 1, WIN 1, ENC 1 + 2 steps × 1, LAYER 0 1 + 10, LAYER 1 1 + 9, LOOP 1,
+    // HALT 1 = 29.
+    EXPECT_EQ(r.counters.cycles, 29u);
+    EXPECT_EQ(r.counters.weight_reads, 1u * 2 + 2u * 4);  // one row for layer 0, two for layer 1
+    EXPECT_EQ(r.counters.vmem_reads, 2u + 4u);             // once per neuron for the window
+    EXPECT_EQ(r.counters.reuse.at("bias_reads"), 2u + 4u);
+  }
 }
