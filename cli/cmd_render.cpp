@@ -153,6 +153,7 @@ json counters_json(const sim::Counters& c) {
   j["ac_per_layer"] = c.ac_per_layer;
   j["stalls"] = c.stalls;
   j["busy"] = c.busy;
+  if (!c.reuse.empty()) j["reuse"] = c.reuse;  // time_batched layers (docs/architecture.md, "Dataflows")
   return j;
 }
 
