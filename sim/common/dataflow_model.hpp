@@ -10,7 +10,10 @@
 //    membrane potentials stay in lane registers (B per lane) across the window and go to the
 //    vmem SRAM once per (neuron, sample, window); biases are read once per (window, batch).
 // The counts feed the same pricing as the backends' counters (energy_arch, snn_price). The
-// `event` counts must equal the counters the backends measure (tests/sim_systemc).
+// `event` counts must equal the counters the backends measure, and the `time_batched` counts
+// those golden and systemc measure on the program rescheduled with WIN W, B (docs/isa.md,
+// "Windows"; tests/sim_systemc, tests/sim_golden/test_dataflow_property.cpp). The cycle
+// estimate stays an estimate; systemc's cycles are the measurement.
 #include "arch/src/energy.hpp"
 #include "arch/src/spec.hpp"
 #include "compiler/isa/program.hpp"
