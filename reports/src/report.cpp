@@ -85,6 +85,21 @@ std::string point_label(const json& r) {
   return fmt::format("{} {} T={} T_temp={} {} w/v={} {}", scene_of(r), str(r, "backend"), str(r, "T"), str(r, "t_temp"),
                      str(r, "coding"), bits(r), arch_name(r));
 }
+
+// Which dataflow-model points keep iso-area with the ANN partner (the run area with buffers and
+// lane register files within 2%): the best point's and the event point's verdicts, and how many
+// time_batched points do.
+std::string iso_area_cell(const json& r) {
+  const json* pts = at_path(r, "dataflow_model.time_batched");
+  size_t in = 0, n = 0;
+  if (pts && pts->is_array())
+    for (const auto& p : *pts) n++, in += p.value("iso_area", false) ? 1 : 0;
+  auto yn = [&](const char* k) {
+    const json* v = at_path(r, k);
+    return v && v->is_boolean() ? (v->get<bool>() ? "yes" : "no") : "–";
+  };
+  return fmt::format("{} / {} / {} of {}", yn("dataflow_model.best.iso_area"), yn("dataflow_model.event.iso_area"), in, n);
+}
 // The design point without the backend: what the ladder compares across simulators.
 std::string design_key(const json& r) {
   return fmt::format("{}|T{}|tt{}|{}|{}|{}|{}|{}", scene_of(r), str(r, "T"), str(r, "t_temp"), str(r, "coding"), bits(r),
@@ -401,7 +416,10 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
         auto fps = [&](double t) { return t > 0 && scale > 0 ? fmt::format("{:.3g}", 1.0 / (t * scale)) : std::string("–"); };
         auto edp = [&](double j, double t) { return t > 0 ? fmt::format("{:.3g}", j * scale * t * scale) : std::string("–"); };
         const std::string res = fmt::format("{}×{}", str(r, "width"), str(r, "height"));
-        const std::string pt = point_label(r) + (str(r, "crop").empty() || str(r, "crop") == "null" ? "" : " crop " + str(r, "crop")) +
+        // The program's file name leads: it tells runs apart that the label does not (the model,
+        // a bias shift).
+        const std::string prog = str(r, "program");
+        const std::string pt = (prog.empty() ? "" : "`" + fs::path(prog).stem().string() + "` ") + point_label(r) + (str(r, "crop").empty() || str(r, "crop") == "null" ? "" : " crop " + str(r, "crop")) +
                                (ev_model ? " (event: model)" : "");
         rows.push_back({pt, res, fmt_num(num(r, "psnr_db")), fmt_num(num(r, "ann.psnr_db")), mj(es), mj(ea),
                         fmt::format("{:.4f}", es > 0 ? ea / es : 0.0), nj(es), nj(ea),
@@ -440,6 +458,8 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
                                     : std::nullopt, "{:.0f}%"),
                         mj(num(r, "dataflow_model.best.leakage").value_or(0)), mj(num(r, "dataflow_model.ann_j").value_or(0)),
                         mj(num(r, "dataflow_model.event.total").value_or(0)),
+                        fmt_num(num(r, "dataflow_model.best.area_mm2"), "{:.3f}"),
+                        fmt_num(num(r, "dataflow_model.ann_area_mm2"), "{:.3f}"), iso_area_cell(r),
                         str(r, "dataflow_model.check.equal")});
         }
         if (const json* b = at_path(r, "energy_j.break_even"); b && b->is_array())
@@ -463,7 +483,8 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
       if (!tb.empty()) {
         d.heading(3, "time_batched dataflow (model): best (W, B) and the term that limits it");
         d.table({"point", "W", "B", "mJ/frame", "ANN/SNN", "largest term", "share", "its leakage mJ/frame",
-                 "ANN mJ/frame", "event model mJ/frame", "event model = counters"},
+                 "ANN mJ/frame", "event model mJ/frame", "SNN mm² (point)", "ANN mm²",
+                 "iso-area (within 2%): best / event / W×B points", "event model = counters"},
                 tb);
       }
       d.heading(3, "Break-even per layer: spikes per source neuron per sample (rate × T) where SNN = ANN");

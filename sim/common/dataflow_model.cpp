@@ -258,21 +258,20 @@ json dataflow_report(const DataflowTally& t, const Counters& c, const isa::Progr
   j["packets"] = t.packets();
   const double samples = static_cast<double>(c.samples);
   const SnnBuffers bufs = snn_buffers(p, snn);
+  const double ann_area = ann_arch_area(ann, at).total_mm2;
+  j["ann_area_mm2"] = ann_area;
   auto point = [&](Dataflow df, size_t g) {
-    const SnnAccesses x = dataflow_accesses(t, g, df, c, p, snn);
-    ArchEnergy e = snn_price(x, p, snn, st);
-    // The lane register files beyond today's psum register are not in the spec's area: their
-    // latch area (the table's register area per bit) leaks like the core logic (while busy).
-    const uint64_t extra_bytes = x.psum.bytes + x.vmem.bytes + x.weight.bytes > 4 ? x.psum.bytes + x.vmem.bytes + x.weight.bytes - 4 : 0;
-    const double extra_mm2 = double(snn.cores) * snn.lanes_per_core * static_cast<double>(extra_bytes) * 8 *
-                             st.rf_write.area_m2 / st.rf_write.bits * 1e6;
-    const double extra_leak = extra_mm2 * 1e-6 * st.leakage_w_per_m2 * static_cast<double>(x.cycles) /
-                              static_cast<double>(snn.clock_hz);
-    e.per_component["leakage"] += extra_leak;
-    e.leakage_j += extra_leak;
-    e.total_j += extra_leak;
+    SnnAccesses x = dataflow_accesses(t, g, df, c, p, snn);
+    if (df == Dataflow::TIME_BATCHED)  // each sample keeps W steps of every layer's vectors
+      x.spike_buffer_steps = t.grid().windows[g / t.grid().batches.size()];
+    const ArchEnergy e = snn_price(x, p, snn, st);
+    const ArchArea area = snn_run_area(x, p, snn, st);
     json r = e.to_json();
-    r["lane_rf_area_mm2"] = extra_mm2;
+    r["lane_rf_area_mm2"] = area.per_component.at("lane_rf");
+    r["area_mm2"] = area.total_mm2;
+    r["spike_buffer_area_mm2"] = area.per_component.at("spike_buffer");
+    r["snn_over_ann_area"] = ann_area > 0 ? area.total_mm2 / ann_area : 0.0;
+    r["iso_area"] = iso_area(area.total_mm2, ann_area);
     r["ratio_ann_over_snn"] = e.total_j > 0 ? ae.total_j / e.total_j : 0.0;
     r["j_per_sample"] = samples > 0 ? e.total_j / samples : 0.0;
     r["weight_rd_bits"] = x.weight_rd;
@@ -287,7 +286,7 @@ json dataflow_report(const DataflowTally& t, const Counters& c, const isa::Progr
       const uint32_t W = t.grid().windows[g / t.grid().batches.size()], B = t.grid().batches[g % t.grid().batches.size()];
       r["window"] = W;
       r["batch"] = B;
-      r["lane_rf_bytes"] = x.psum.bytes + x.vmem.bytes + x.weight.bytes;
+      r["lane_rf_bytes"] = lane_rf_bytes(x);
       // Every sample of the packet keeps W steps of spike vectors per layer.
       r["spike_buffer_bytes_needed"] = bufs.spike_bytes * W;
     }

@@ -143,17 +143,22 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
 // (leak every cycle), banks that hold nothing are off; controller and output unit never gate.
 static double gated_leakage_j(const SnnAccesses& x, const isa::Program& p, const arch::ArchSpec& a, const arch::EnergyTable& t) {
   if (x.cycles == 0 || a.clock_hz == 0) return 0.0;
-  const ArchArea ar = snn_arch_area(a, t);
+  const ArchArea ar = snn_run_area(x, p, a, t);
   const double w = t.leakage_w_per_m2 * 1e-6 / static_cast<double>(a.clock_hz);  // J per mm² per cycle
   const double cyc = static_cast<double>(x.cycles);
   auto busy = [&](const std::string& k) {
     const auto it = x.busy.find(k);
     return it == x.busy.end() ? 0.0 : std::min(cyc, static_cast<double>(it->second));
   };
-  double j = (ar.per_component.at("controller") + ar.per_component.at("output")) * cyc * w;
+  // The program's buffers hold the packet (biases, spike vectors, input rates) for the whole
+  // run: they leak every cycle, as the controller and output unit do.
+  double j = (ar.per_component.at("controller") + ar.per_component.at("output") + ar.per_component.at("bias_buffer") +
+              ar.per_component.at("spike_buffer") + ar.per_component.at("input_buffer")) *
+             cyc * w;
   j += ar.per_component.at("encoder") * busy("encoder") * w + ar.per_component.at("ets") * busy("ets") * w;
-  const double core_logic =
-      (ar.per_component.at("ac_lanes") + ar.per_component.at("spike_fifo") + ar.per_component.at("router")) / a.cores;
+  const double core_logic = (ar.per_component.at("ac_lanes") + ar.per_component.at("lane_rf") +
+                             ar.per_component.at("spike_fifo") + ar.per_component.at("router")) /
+                            a.cores;
   const double wbank = ar.per_component.at("weight_sram") / (double(a.cores) * a.weight_sram.banks);
   const double vbank = ar.per_component.at("vmem_sram") / (double(a.cores) * a.vmem_sram.banks);
   for (uint32_t c = 0; c < a.cores; ++c) {
@@ -186,7 +191,8 @@ ArchEnergy snn_price(const SnnAccesses& x, const isa::Program& p, const arch::Ar
   pc["weight_sram"] = k * x.weight_rd * bits_read(t, a.weight_sram);
   pc["bias_sram"] = k * x.bias_rd * per_bit_rd(t, b.bias_bytes);
   pc["vmem_sram"] = k * (x.vmem_rd * bits_read(t, a.vmem_sram) + x.vmem_wr * bits_write(t, a.vmem_sram));
-  pc["spike_buffer"] = k * (x.spike_rd * per_bit_rd(t, b.spike_bytes) + x.spike_wr * per_bit_wr(t, b.spike_bytes));
+  const uint64_t sb = b.spike_bytes * std::max<uint32_t>(1, x.spike_buffer_steps);
+  pc["spike_buffer"] = k * (x.spike_rd * per_bit_rd(t, sb) + x.spike_wr * per_bit_wr(t, sb));
   pc["input_buffer"] = k * (x.input_rd * per_bit_rd(t, b.input_bytes) + x.input_wr * per_bit_wr(t, b.input_bytes));
   double rf = 0;
   for (const auto* r : {&x.psum, &x.weight, &x.vmem})
@@ -212,7 +218,7 @@ ArchEnergy snn_price(const SnnAccesses& x, const isa::Program& p, const arch::Ar
   e.leakage_j = gated_leakage_j(x, p, a, t);
   e.leakage_ungated_j = x.cycles == 0 || a.clock_hz == 0
                             ? 0.0
-                            : snn_arch_area(a, t).total_mm2 * 1e-6 * t.leakage_w_per_m2 * static_cast<double>(x.cycles) /
+                            : snn_run_area(x, p, a, t).total_mm2 * 1e-6 * t.leakage_w_per_m2 * static_cast<double>(x.cycles) /
                                   static_cast<double>(a.clock_hz);
   pc["leakage"] = e.leakage_j;
   e.total_j = e.dynamic_j + e.leakage_j;
@@ -254,6 +260,33 @@ ArchArea snn_arch_area(const arch::ArchSpec& a, const arch::EnergyTable& t) {
   pc["ets"] = mm2(a.ets.lanes * (t.mult_area(kEtsMulBits) + t.add_area(kEtsAddBits) + t.cmp_area(kEtsAddBits)));
   pc["output"] = mm2(t.lut.area_m2);
   pc["controller"] = mm2(t.sram_area(kInstrMemBytes) + 2 * t.add_area(32));
+  for (const auto& kv : pc) r.total_mm2 += kv.second;
+  return r;
+}
+
+bool iso_area(double snn_mm2, double ann_mm2) {
+  return snn_mm2 > 0 && std::abs(snn_mm2 - ann_mm2) / snn_mm2 < kIsoAreaTolerance;
+}
+
+uint64_t lane_rf_bytes(const SnnAccesses& x) {
+  uint64_t b = x.psum.bytes;
+  for (const auto* r : {&x.weight, &x.vmem})
+    if (r->reads + r->writes > 0) b += r->bytes;
+  return b;
+}
+
+ArchArea snn_run_area(const SnnAccesses& x, const isa::Program& p, const arch::ArchSpec& a, const arch::EnergyTable& t) {
+  ArchArea r = snn_arch_area(a, t);
+  auto& pc = r.per_component;
+  const SnnBuffers b = snn_buffers(p, a);
+  pc["bias_buffer"] = mm2(a.cores * t.sram_area(b.bias_bytes));
+  pc["spike_buffer"] = mm2(t.sram_area(b.spike_bytes * std::max<uint32_t>(1, x.spike_buffer_steps)));
+  pc["input_buffer"] = mm2(t.sram_area(b.input_bytes));
+  // The AC lane's area (snn_arch_area) holds one 4-byte psum register; larger files add latches.
+  const uint64_t rf = lane_rf_bytes(x);
+  pc["lane_rf"] = mm2(double(a.cores) * a.lanes_per_core * static_cast<double>(rf > 4 ? rf - 4 : 0) * 8 *
+                      t.rf_write.area_m2 / t.rf_write.bits);
+  r.total_mm2 = 0;
   for (const auto& kv : pc) r.total_mm2 += kv.second;
   return r;
 }
@@ -320,7 +353,7 @@ json break_even_json(const Counters& c, const isa::Program& p, const arch::ArchS
   const uint64_t wf = std::max<uint64_t>(1, (uint64_t{a.lanes_per_core} * a.weight_bits + a.weight_sram.row_bits() - 1) /
                                                 a.weight_sram.row_bits());
   const uint64_t vm = a.vmem_sram.ports >= 2 ? 1 : 2;
-  const double p_snn = snn_arch_area(a, st).total_mm2 * 1e-6 * st.leakage_w_per_m2 / static_cast<double>(a.clock_hz);
+  const double p_snn = snn_run_area(SnnAccesses{}, p, a, st).total_mm2 * 1e-6 * st.leakage_w_per_m2 / static_cast<double>(a.clock_hz);
   const double p_ann = ann_arch_area(ann, at).total_mm2 * 1e-6 * at.leakage_w_per_m2 / static_cast<double>(ann.clock_hz);
   const double e_ac = a.weight_bits * bits_read(st, a.weight_sram) + st.add_j(kPsumBits) + st.rf_read_j(kPsumBits, 4) +
                       st.rf_write_j(kPsumBits, 4);
@@ -414,7 +447,11 @@ json arch_report(const Counters& c, const isa::Program& p, const arch::ArchSpec&
   j["energy_j"] = {{"snn_arch", sj}, {"ann_arch", aj},
                    {"ratio_ann_over_snn", se.total_j > 0 ? ae.total_j / se.total_j : 0.0}, {"sensitivity", sens},
                    {"break_even", break_even_json(c, p, snn, st, ann, at, spn)}};
-  j["area_mm2"] = {{"snn", snn_arch_area(snn, st).to_json()}, {"ann", ann_arch_area(ann, at).to_json()}};
+  // The SNN's area with the program's buffers (snn_run_area, what leaks) against its partner's.
+  const ArchArea s_area = snn_run_area(sx, p, snn, st), a_area = ann_arch_area(ann, at);
+  j["area_mm2"] = {{"snn", s_area.to_json()}, {"snn_spec", snn_arch_area(snn, st).total_mm2}, {"ann", a_area.to_json()},
+                   {"snn_over_ann", a_area.total_mm2 > 0 ? s_area.total_mm2 / a_area.total_mm2 : 0.0},
+                   {"iso_area", iso_area(s_area.total_mm2, a_area.total_mm2)}};
   return j;
 }
 

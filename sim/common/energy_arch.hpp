@@ -53,6 +53,8 @@ struct SnnAccesses {
     uint64_t bytes = 4;
   };
   Rf psum, weight, vmem;
+  // Steps of every layer's spike vectors the spike buffer holds per sample (time_batched: W).
+  uint32_t spike_buffer_steps = 1;
   // Units (operations).
   double adds = 0;           // one per AC (psum += w)
   double neuron_updates = 0; // bias add + threshold compare
@@ -72,6 +74,19 @@ struct SnnBuffers {
   uint64_t bias_bytes = 0, spike_bytes = 0, input_bytes = 0;
 };
 SnnBuffers snn_buffers(const isa::Program& p, const arch::ArchSpec& a);
+
+// The area a run occupies (issue 14): the spec's (snn_arch_area) plus what the program and the
+// dataflow add: the bias memories (per core), the spike buffer (`spike_buffer_steps` × today's)
+// and the input buffer, each an SRAM macro of its size (the table's area per bit, the same
+// source as the spec's SRAMs), and the lane register files beyond today's 4-byte psum register
+// (the used files of `x`, the table's register area per bit). Leakage charges this area.
+ArchArea snn_run_area(const SnnAccesses& x, const isa::Program& p, const arch::ArchSpec& a, const arch::EnergyTable& t);
+// Bytes per lane of the register files `x` uses (the psum register always, weight and vmem
+// files when accessed).
+uint64_t lane_rf_bytes(const SnnAccesses& x);
+// Two areas are iso-area within 2% of the SNN's (the arch/configs pairs' tolerance).
+constexpr double kIsoAreaTolerance = 0.02;
+bool iso_area(double snn_mm2, double ann_mm2);
 
 // The event dataflow's accesses from the backend's counters (today's SNPU loop order).
 SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const arch::ArchSpec& a);

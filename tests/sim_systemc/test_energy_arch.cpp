@@ -55,10 +55,12 @@ TEST(EnergyArch, SnnHandNumbers) {
   // 4 B = 8 KiB ≤ one 16 KiB bank) fill one of its two banks of each SRAM, the other is off.
   c.cycles = 500000;  // 1 ms at 500 MHz
   const ArchEnergy f = snn_arch_energy(c, two_layer(), a, t);
-  const auto ar = snn_arch_area(a, t).per_component;
-  const double on = ar.at("controller") + ar.at("output") + 0.5 * (ar.at("weight_sram") + ar.at("vmem_sram"));
+  // The program's buffers (biases, spike vectors, input rates) hold the packet: always on.
+  const auto ar = snn_run_area(SnnAccesses{}, two_layer(), a, t).per_component;
+  const double on = ar.at("controller") + ar.at("output") + ar.at("bias_buffer") + ar.at("spike_buffer") +
+                    ar.at("input_buffer") + 0.5 * (ar.at("weight_sram") + ar.at("vmem_sram"));
   EXPECT_NEAR(f.leakage_j, on * 20e-3 * 1e-3, 1e-12);
-  EXPECT_NEAR(f.leakage_ungated_j, snn_arch_area(a, t).total_mm2 * 20e-3 * 1e-3, 1e-12);
+  EXPECT_NEAR(f.leakage_ungated_j, snn_run_area(SnnAccesses{}, two_layer(), a, t).total_mm2 * 20e-3 * 1e-3, 1e-12);
   EXPECT_GT(snn_arch_area(a, t).total_mm2, 4 * 0.36);  // four 64 KiB weight SRAMs alone are ≈ 0.37 mm² each
   // A core's logic (lanes, FIFO, router port: a quarter of each) leaks only while busy.
   c.busy = {{"core0", 250000}};
@@ -89,6 +91,39 @@ TEST(EnergyArch, SnnBufferReads) {
   EXPECT_NEAR(e.per_component.at("spike_buffer"), 70 * k * (10e-12 / 64) + 70 * k * (12e-12 / 64), 1e-18);
   // Biases: 32 bits per neuron update from a per-core bias memory of 2 neurons × 4 B.
   EXPECT_NEAR(e.per_component.at("bias_sram"), 70 * 32 * std::sqrt(8.0 / 8192.0) * (10e-12 / 64), 1e-18);
+}
+
+// Issue 14: the area a run occupies charges the program's buffers as SRAM of their size and the
+// lane register files a dataflow adds; leakage charges that area. two_layer on default: per core
+// 2 neurons' biases (8 B), a spike buffer of 896 B (SnnBufferReads), an input buffer of 8 KiB.
+TEST(EnergyArch, RunAreaChargesTheBuffers) {
+  const arch::ArchSpec a = arch::load_arch_named("default");
+  const arch::EnergyTable t = arch::load_energy_named("45nm");
+  const double bit = t.sram_bit_area_m2 * 1e6;  // mm² per SRAM bit
+  SnnAccesses x;
+  const ArchArea ev = snn_run_area(x, two_layer(), a, t);
+  EXPECT_NEAR(ev.per_component.at("bias_buffer"), 4 * 8 * 8 * bit, 1e-12);
+  EXPECT_NEAR(ev.per_component.at("spike_buffer"), 896 * 8 * bit, 1e-12);
+  EXPECT_NEAR(ev.per_component.at("input_buffer"), 8192 * 8 * bit, 1e-12);
+  EXPECT_EQ(ev.per_component.at("lane_rf"), 0.0);  // the 4-byte psum register is in the lane
+  EXPECT_NEAR(ev.total_mm2 - snn_arch_area(a, t).total_mm2, (32 + 896 + 8192) * 8 * bit, 1e-12);
+  // time_batched W = 16, B = 4: a 16-step spike buffer, 64 psums (256 B) and 4 + 1 vmem words
+  // (20 B) per lane: 272 B beyond the psum register, 64 lanes, the table's latch area per bit.
+  x.spike_buffer_steps = 16;
+  x.psum.bytes = 256;
+  x.vmem.reads = 1, x.vmem.bytes = 20;
+  const ArchArea tb = snn_run_area(x, two_layer(), a, t);
+  EXPECT_NEAR(tb.per_component.at("spike_buffer"), 16 * 896 * 8 * bit, 1e-12);
+  EXPECT_NEAR(tb.per_component.at("lane_rf"), 64 * 272 * 8 * t.rf_write.area_m2 / t.rf_write.bits * 1e6, 1e-12);
+  // 1 ms with every core busy: the extra area leaks 20 mW/mm² for all of it.
+  x.cycles = 500000;
+  for (int c = 0; c < 4; ++c) x.busy["core" + std::to_string(c)] = x.cycles;
+  SnnAccesses y;
+  y.cycles = x.cycles, y.busy = x.busy;
+  const double d = snn_price(x, two_layer(), a, t).leakage_j - snn_price(y, two_layer(), a, t).leakage_j;
+  EXPECT_NEAR(d, (tb.total_mm2 - ev.total_mm2) * 20e-3 * 1e-3, 1e-12);
+  EXPECT_TRUE(iso_area(2.736, 2.735));
+  EXPECT_FALSE(iso_area(ev.total_mm2 * 1.03, ev.total_mm2));
 }
 
 TEST(EnergyArch, IsoAreaPairs) {
