@@ -1,7 +1,8 @@
 // `spikenerf demo`: the README's main job (issue 8). On the built-in default scene it runs the
 // whole pipeline with the shipped model: scene -> convert -> compile -> render through golden
 // (and the ANN baseline) -> one crop through systemc and rtl, each checked bit for bit against
-// golden -> OUT/report.json, OUT/summary.md and a summary table. Every stage after the scene is
+// golden -> the dataflow model (event and time_batched W × B, issue 14) on the crop's samples ->
+// OUT/report.json, OUT/summary.md and a summary table. Every stage after the scene is
 // the user-facing subcommand run as a child process, so the demo exercises exactly what a user
 // runs, and each stage's log is kept in OUT/logs.
 #include "cli/registry.hpp"
@@ -15,6 +16,7 @@
 #include "spikenerf_paths.hpp"
 
 #include <fmt/core.h>
+#include <sys/resource.h>
 #include <unistd.h>
 #include <nlohmann/json.hpp>
 
@@ -45,6 +47,8 @@ struct DemoSpec {
   // Issue 13: the QCFS model's row beside the float model's. "none" skips it; qcfs_T 0: T = L.
   std::string qcfs_model;  // default: workloads/models/spheres_qcfs32.safetensors
   int qcfs_T = 0;
+  // Issue 14: the dataflow model's W × B grid, run by golden on the systemc crop's samples.
+  std::string df_windows = "1,2,4,8,16,32", df_batches = "1,2,4";
 };
 
 // The QCFS model the demo runs, or "" for none.
@@ -63,6 +67,13 @@ std::string fs_stem(const std::string& path) {
 
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// CPU seconds (user + system) of the finished child processes so far.
+double child_cpu_s() {
+  rusage u{};
+  ::getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 void progress_bar(const char* what, int done, int total) {
@@ -151,6 +162,15 @@ std::string fmt_num(double v, const char* f) {
   return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : std::string("n/a");
 }
 
+// The golden render of the crop with the dataflow model's grid (report OUT/NAME.json).
+std::vector<std::string> dataflow_args(const DemoSpec& spec, const std::string& prog, const std::string& model,
+                                       const std::string& name) {
+  return {"render", "--backend", "golden", "--program", prog, "--ann", model, "--arch", spec.arch, "--data",
+          spec.out + "/scene", "--split", "test", "--views", "0", "--crop", spec.crop, "--packet-rays", "8",
+          "--dataflow-windows", spec.df_windows, "--dataflow-batches", spec.df_batches, "--no-images", "--report",
+          spec.out + "/" + name + ".json"};
+}
+
 // The pipeline after the scene: convert, compile, render on each backend.
 nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
   const std::string src = SPIKENERF_SOURCE_DIR;
@@ -184,6 +204,11 @@ nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
                    "--packet-rays", "8", "--out",
                    spec.out + "/" + be, "--report", spec.out + "/" + be + ".json"});
   }
+  // Issue 14: the dataflow model (event and time_batched over a small W × B grid) on the
+  // systemc crop's samples, from golden's spike trace; a model, labelled as such in the table.
+  const double cpu0 = child_cpu_s();
+  st["dataflow_s"] = run_stage(spec, "render_golden_dataflow", dataflow_args(spec, prog, model, "dataflow"));
+  st["dataflow_cpu_s"] = child_cpu_s() - cpu0;
   const std::string qm = qcfs_model_of(spec);
   if (!qm.empty()) {
     // The QCFS model: converted without flags (its levels imply λ and the V_th/2 shift), T = L
@@ -211,6 +236,9 @@ nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
                                      {"render", "--backend", "systemc", "--program", qprog, "--ann", qm, "--arch",
                                       spec.arch, "--data", data, "--split", "test", "--views", "0", "--crop", spec.crop,
                                       "--packet-rays", "8", "--no-images", "--report", spec.out + "/qcfs_systemc.json"});
+    const double qcpu0 = child_cpu_s();
+    st["qcfs_dataflow_s"] = run_stage(spec, "render_golden_dataflow_qcfs", dataflow_args(spec, qprog, qm, "qcfs_dataflow"));
+    st["qcfs_dataflow_cpu_s"] = child_cpu_s() - qcpu0;
   }
   return st;
 }
@@ -235,6 +263,12 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   sum["energy_j_snn_arch_crop"] = num(sc, "/energy_j/snn_arch/total");
   sum["energy_j_ann_arch_crop"] = num(sc, "/energy_j/ann_arch/total");
   sum["energy_ratio_arch"] = arch_ratio;
+  // The dataflow model on the same crop: its event estimate and its best point.
+  const auto df = read_json(spec.out + "/dataflow.json");
+  sum["dataflow_event_ratio_arch_model"] = num(df, "/dataflow_model/event/ratio_ann_over_snn");
+  sum["dataflow_best_ratio_arch_model"] = num(df, "/dataflow_model/best/ratio_ann_over_snn");
+  sum["dataflow_best_window"] = num(df, "/dataflow_model/best/window");
+  sum["dataflow_best_batch"] = num(df, "/dataflow_model/best/batch");
   sum["cycles_crop_systemc"] = num(sc, "/cycles");
   sum["cycles_crop_rtl"] = num(rtl, "/cycles");
   sum["fps_systemc"] = num(sc, "/fps");
@@ -253,14 +287,21 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
     sum["qcfs_psnr_snn_golden_db"] = num(qgold, "/psnr_db");
     sum["qcfs_energy_ratio_paper"] = num(qgold, "/energy_ratio_paper");
     sum["qcfs_energy_ratio_arch"] = num(qsc, "/energy_ratio_arch");
+    const auto qdf = read_json(spec.out + "/qcfs_dataflow.json");
+    sum["qcfs_dataflow_event_ratio_arch_model"] = num(qdf, "/dataflow_model/event/ratio_ann_over_snn");
+    sum["qcfs_dataflow_best_ratio_arch_model"] = num(qdf, "/dataflow_model/best/ratio_ann_over_snn");
+    sum["qcfs_dataflow_best_window"] = num(qdf, "/dataflow_model/best/window");
+    sum["qcfs_dataflow_best_batch"] = num(qdf, "/dataflow_model/best/batch");
   }
   report["summary"] = sum;
   report["reports"] = {{"ann", spec.out + "/ann.json"}, {"golden", spec.out + "/golden.json"},
-                       {"systemc", spec.out + "/systemc.json"}, {"rtl", spec.out + "/rtl.json"}};
+                       {"systemc", spec.out + "/systemc.json"}, {"rtl", spec.out + "/rtl.json"},
+                       {"dataflow", spec.out + "/dataflow.json"}};
   if (qcfs) {
     report["reports"]["qcfs_ann"] = spec.out + "/qcfs_ann.json";
     report["reports"]["qcfs_golden"] = spec.out + "/qcfs_golden.json";
     report["reports"]["qcfs_systemc"] = spec.out + "/qcfs_systemc.json";
+    report["reports"]["qcfs_dataflow"] = spec.out + "/qcfs_dataflow.json";
   }
   write_file_atomic(spec.out + "/report.json", report.dump(2) + "\n");
 
@@ -278,6 +319,14 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   row("energy ANN / SNN, arch model (systemc crop)",
       fmt::format("{} J / {} J = {}x", fmt_num(sum["energy_j_ann_arch_crop"], "{:.3e}"),
                   fmt_num(sum["energy_j_snn_arch_crop"], "{:.3e}"), fmt_num(arch_ratio, "{:.4f}")));
+  auto df_row = [&](const std::string& what, const std::string& pre) {
+    row(fmt::format("{}energy ANN / SNN, arch model, best dataflow (dataflow model, W {} x B {}, golden crop)", what,
+                    spec.df_windows, spec.df_batches),
+        fmt::format("time_batched W={} B={}: {}x (event in the same model {}x)", fmt_num(sum[pre + "dataflow_best_window"], "{:.0f}"),
+                    fmt_num(sum[pre + "dataflow_best_batch"], "{:.0f}"), fmt_num(sum[pre + "dataflow_best_ratio_arch_model"], "{:.4f}"),
+                    fmt_num(sum[pre + "dataflow_event_ratio_arch_model"], "{:.4f}")));
+  };
+  df_row("", "");
   row(fmt::format("cycles, crop {} of view 0 (systemc / rtl)", spec.crop),
       fmt::format("{} / {}", fmt_num(sum["cycles_crop_systemc"], "{:.0f}"), fmt_num(sum["cycles_crop_rtl"], "{:.0f}")));
   if (qcfs) {
@@ -288,6 +337,7 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
     row("QCFS energy ANN / SNN, paper model / arch model (systemc crop)",
         fmt::format("{}x / {}x", fmt_num(sum["qcfs_energy_ratio_paper"], "{:.2f}"),
                     fmt_num(sum["qcfs_energy_ratio_arch"], "{:.4f}")));
+    df_row("QCFS ", "qcfs_");
   }
   row("latency per ray (systemc)", fmt_num(sum["latency_s_per_ray_systemc"], "{:.3e}") + " s");
   row(fmt::format("fps at the `{}` clock (systemc)", spec.arch), fmt_num(sum["fps_systemc"], "{:.4g}"));
@@ -325,6 +375,10 @@ Registrar reg("demo", "the main job: default scene -> shipped model -> SNN -> pr
   sub.add_option("--qcfs-model", spec->qcfs_model,
                  "QCFS model run beside the float one (default: workloads/models/spheres_qcfs32.safetensors; none: skip)");
   sub.add_option("--qcfs-T", spec->qcfs_T, "its SNN time steps (default: its levels L)")->check(CLI::Range(1, 8191));
+  sub.add_option("--dataflow-windows", spec->df_windows, "time windows W of the dataflow model run on the crop (comma list)")
+      ->capture_default_str();
+  sub.add_option("--dataflow-batches", spec->df_batches, "sample batches B of the dataflow model (comma list)")
+      ->capture_default_str();
   return [=]() -> int {
     const auto t0 = std::chrono::steady_clock::now();
     if (spec->t_temp > spec->T) fail("demo: --t-temp {} exceeds --T {}", spec->t_temp, spec->T);
@@ -340,6 +394,7 @@ Registrar reg("demo", "the main job: default scene -> shipped model -> SNN -> pr
     report["t_temp"] = spec->t_temp;
     report["arch"] = spec->arch;
     report["seconds"] = seconds_since(t0);
+    report["cpu_s_stages"] = child_cpu_s();  // CPU of every stage run as a child process
     // A mismatch against golden is a failed demo: the exit status says so, not only the table.
     return stage_report(*spec, report) ? 0 : 1;
   };

@@ -94,7 +94,8 @@ void writes_the_dataset_views_and_pipeline_files() {
   EXPECT_EQ(p.meta["t_temp"].get<int>(), 4);
   EXPECT_TRUE(fs::file_size(out_ / "spheres.snn.safetensors") > 0);
   EXPECT_NE(slurp(out_ / "spheres.s").find("HALT"), std::string::npos);
-  for (const char* stage : {"convert", "compile", "render_ann", "render_golden", "render_systemc", "render_rtl"})
+  for (const char* stage : {"convert", "compile", "render_ann", "render_golden", "render_systemc", "render_rtl",
+                            "render_golden_dataflow", "render_golden_dataflow_qcfs"})
     EXPECT_TRUE(fs::is_regular_file(out_ / "logs" / fmt::format("{}.log", stage))) << stage;
   // Full test view 0 through ann and golden, the 2×2 crop through systemc and rtl.
   for (const char* be : {"ann", "golden"}) {
@@ -143,6 +144,24 @@ void report_agrees_with_its_sources() {
   EXPECT_GT(s.at("qcfs_energy_ratio_arch").get<double>(), 0.0);
   EXPECT_NE(slurp(out_ / "summary.md").find("| QCFS `spheres_qcfs32`: PSNR ANN / SNN golden, T=32 (dB) |"),
             std::string::npos);
+  // Issue 14 acceptance 4: the best dataflow's arch ratio (the dataflow model on the crop) beside
+  // the event one, for both models, read from the golden crop reports with the model's grid.
+  for (const std::string pre : {"", "qcfs_"}) {
+    const json df = read_json(out_ / (pre + "dataflow.json")).at("dataflow_model");
+    EXPECT_DOUBLE_EQ(s.at(pre + "dataflow_best_ratio_arch_model").get<double>(),
+                     df.at("best").at("ratio_ann_over_snn").get<double>()) << pre;
+    EXPECT_DOUBLE_EQ(s.at(pre + "dataflow_event_ratio_arch_model").get<double>(),
+                     df.at("event").at("ratio_ann_over_snn").get<double>()) << pre;
+    EXPECT_EQ(s.at(pre + "dataflow_best_window").get<double>(), df.at("best").at("window").get<double>()) << pre;
+    EXPECT_EQ(df.at("grid").at("windows").size() * df.at("grid").at("batches").size(), 18u) << pre;
+    EXPECT_TRUE(df.at("check").at("equal").get<bool>()) << pre;
+    const std::string line = fmt::format("time_batched W={:.0f} B={:.0f}: {:.4f}x (event in the same model {:.4f}x)",
+                                         s.at(pre + "dataflow_best_window").get<double>(),
+                                         s.at(pre + "dataflow_best_batch").get<double>(),
+                                         s.at(pre + "dataflow_best_ratio_arch_model").get<double>(),
+                                         s.at(pre + "dataflow_event_ratio_arch_model").get<double>());
+    EXPECT_NE(slurp(out_ / "summary.md").find(line), std::string::npos) << line;
+  }
   for (const auto& [name, path] : r.at("reports").items()) EXPECT_TRUE(fs::is_regular_file(path.get<std::string>())) << name;
 }
 
