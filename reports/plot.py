@@ -297,7 +297,7 @@ def plot_snn_vs_ann(records, out, written):
 
 
 def arch_records(records):
-    return [r for r in records if getn(r, "energy_j.snn_arch") and getn(r, "energy_j.ann_arch")][:8]
+    return [r for r in records if getn(r, "energy_j.snn_arch") and getn(r, "energy_j.ann_arch")][:12]  # every record of reports/energy (11)
 
 
 def frame_scale(r):
@@ -307,7 +307,8 @@ def frame_scale(r):
 
 def short(r):
     a = os.path.basename(str(r.get("arch") or "")).replace(".yaml", "")
-    return "%s T%s %s" % (a, r.get("T"), r.get("backend"))
+    prog = os.path.splitext(os.path.basename(str(r.get("program") or "")))[0]  # tells models apart
+    return "%s T%s %s%s" % (a, r.get("T"), r.get("backend"), " " + prog if prog else "")
 
 
 def plot_energy_breakdown(records, out, written):
@@ -373,7 +374,8 @@ def plot_break_even(records, out, written):
 
 def plot_dataflow_grid(records, out, written):
     """ANN/SNN of the time_batched model over the window W and the sample batch B."""
-    recs = [r for r in records if get(r, "dataflow_model.time_batched")][:4]
+    recs = [r for r in records if get(r, "dataflow_model.time_batched")]
+    recs = sorted(recs, key=lambda r: -get(r, "dataflow_model.best.ratio_ann_over_snn"))[:4]  # the best four
     if not recs:
         return
     fig, axes = plt.subplots(1, len(recs), figsize=(4.6 * len(recs), 4), squeeze=False)
@@ -385,14 +387,15 @@ def plot_dataflow_grid(records, out, written):
         im = ax.imshow(z, origin="lower", cmap="viridis", aspect="auto")
         for i in range(len(W)):
             for j in range(len(B)):
-                ax.text(j, i, "%.3f" % z[i][j], ha="center", va="center", fontsize=5, color="w")
+                iso = pts[i * len(B) + j].get("iso_area", True)  # "*": breaks iso-area with its ANN
+                ax.text(j, i, "%.3f%s" % (z[i][j], "" if iso else "*"), ha="center", va="center", fontsize=5, color="w")
         ax.set_xticks(range(len(B)))
         ax.set_xticklabels(B)
         ax.set_yticks(range(len(W)))
         ax.set_yticklabels(W)
         ax.set_xlabel("sample batch B")
         ax.set_ylabel("time window W")
-        ax.set_title("%s: ANN/SNN, time_batched (model)" % short(r), fontsize=8)
+        ax.set_title("%s\nANN/SNN, time_batched (model; * not iso-area)" % short(r), fontsize=7)
         fig.colorbar(im, ax=ax)
     save(fig, out, "dataflow_grid.png", written)
 

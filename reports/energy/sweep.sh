@@ -1,0 +1,59 @@
+#!/bin/bash
+# Issue 14 acceptance 1 and 2: golden renders of spheres test view 0 (100x100, occupancy on)
+# with the dataflow model's W x B grid, one per (model, conversion, T, ETS, arch) point, into
+# reports/energy/in (the inputs of `spikenerf report --in reports/energy/in --out reports/energy/report`).
+# Finished points are kept (delete in/X.json or FORCE=1). Usage: reports/energy/sweep.sh [POINT...]
+# with POINT one of the names in the table below (default: all).
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/../.." && pwd)
+BIN=${BIN:-$ROOT/build/cli/spikenerf}
+WORK=${WORK:-/tmp/spikenerf_energy_sweep}
+DATA=${DATA:-$WORK/spheres100}
+IN=$ROOT/reports/energy/in
+THREADS=${THREADS:-2}
+G="--dataflow-windows 1,2,4,8,16,32,64 --dataflow-batches 1,2,4,8,16"
+M=$ROOT/workloads/models
+mkdir -p "$WORK" "$IN"
+[ -s "$DATA/transforms_test.json" ] || "$BIN" scene --name spheres --out "$DATA" --res 100 > "$WORK/scene.log"
+# name | ANN model | convert flags | arch
+POINTS=(
+  "golden_default_qcfs32_T128_ets32|spheres_qcfs32|--T 128 --t-temp 32 --coding deterministic --seed 0|default"
+  "golden_large_qcfs32_T128_ets32|spheres_qcfs32|--T 128 --t-temp 32 --coding deterministic --seed 0|large"
+  "golden_default_qcfs32_T112_ets32|spheres_qcfs32|--T 112 --t-temp 32 --coding deterministic --seed 0|default"
+  "golden_large_qcfs32_T112_ets32|spheres_qcfs32|--T 112 --t-temp 32 --coding deterministic --seed 0|large"
+  "golden_default_T256|spheres|--T 256 --t-temp 16|default"
+  "golden_large_T256|spheres|--T 256 --t-temp 16|large"
+  "golden_default_qcfs32|spheres_qcfs32|--T 32 --coding deterministic --seed 0|default"
+  "golden_large_qcfs32|spheres_qcfs32|--T 32 --coding deterministic --seed 0|large"
+  "golden_default_qcfs32p99_T128_ets32|spheres_qcfs32_p99|--T 128 --t-temp 32 --coding deterministic --seed 0|default"
+)
+# The measured rows: the demo's crop through systemc, checked bit for bit against golden.
+SC_POINTS=(
+  "sc_default_crop|spheres|--T 256 --t-temp 16|default"
+  "sc_large_crop|spheres|--T 256 --t-temp 16|large"
+)
+want=("$@")
+for p in "${POINTS[@]}" "${SC_POINTS[@]}"; do
+  IFS='|' read -r name model conv arch <<< "$p"
+  if [ ${#want[@]} -gt 0 ] && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
+  out=$IN/$name.json
+  if [ -s "$out" ] && [ -z "${FORCE:-}" ]; then echo "sweep: $name kept"; continue; fi
+  key=$(echo "$model $conv" | md5sum | cut -c1-8)
+  snn=$WORK/$key.snn.safetensors prog=$WORK/${name#golden_}.snp
+  be=golden flags=(--views 0 --packet-rays 16 --threads "$THREADS" $G)
+  if [[ $name == sc_* ]]; then
+    prog=$WORK/sc_$arch.snp be=systemc flags=(--views 0 --crop 48,48,4,4 --packet-rays 8 --compare-golden)
+  fi
+  # shellcheck disable=SC2086
+  [ -s "$snn" ] || "$BIN" convert --model "$M/$model.safetensors" --data "$DATA" --out "$snn" $conv --calib-rays 512 \
+      > "$WORK/$key.convert.log"
+  [ -s "$prog" ] || "$BIN" compile --snn "$snn" --arch "$arch" --out "$prog" > "$prog.compile.log"
+  echo "sweep: $name ($(date -u +%H:%M:%S)) ..."
+  s0=$(date +%s)
+  # shellcheck disable=SC2086
+  nice -n 10 "$BIN" render --backend "$be" --program "$prog" --ann "$M/$model.safetensors" --arch "$arch" \
+      --data "$DATA" --split test "${flags[@]}" --report "$out.tmp" --no-images --quiet
+  mv "$out.tmp" "$out"
+  [[ $name == sc_* ]] && { echo "sweep: $name done in $(( $(date +%s) - s0 )) s"; continue; }
+  echo "sweep: $name done in $(( $(date +%s) - s0 )) s: $(/usr/bin/python3 -c "import json,sys;j=json.load(open('$out'));d=j['dataflow_model'];print('PSNR',round(j['psnr_db'],3),'ANN',round(j['ann']['psnr_db'],3),'event',round(d['event']['ratio_ann_over_snn'],4),'best',round(d['best']['ratio_ann_over_snn'],4))")"
+done
