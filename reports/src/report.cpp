@@ -449,6 +449,12 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
                           fmt_num(num(r, "energy_ratio_arch"), "{:.4f}"),
                           fmt_num(num(r, "energy_j.sensitivity.sram_double.ratio_ann_over_snn"), "{:.4f}")});
         }
+        if (tbe && num(r, "dataflow_model.best.sensitivity.sram_half.ratio_ann_over_snn"))  // the model's best point
+          sens.push_back({pt + " time_batched W=" + str(r, "dataflow_model.best.window") + " B=" +
+                              str(r, "dataflow_model.best.batch") + " (model)",
+                          fmt_num(num(r, "dataflow_model.best.sensitivity.sram_half.ratio_ann_over_snn"), "{:.4f}"),
+                          fmt_num(num(r, "dataflow_model.best.ratio_ann_over_snn"), "{:.4f}"),
+                          fmt_num(num(r, "dataflow_model.best.sensitivity.sram_double.ratio_ann_over_snn"), "{:.4f}")});
         if (tbe) {
           tb.push_back({pt, str(r, "dataflow_model.best.window"), str(r, "dataflow_model.best.batch"), mj(*tbe),
                         fmt_num(num(r, "dataflow_model.best.ratio_ann_over_snn"), "{:.4f}"),

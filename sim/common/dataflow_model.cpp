@@ -273,6 +273,11 @@ json dataflow_report(const DataflowTally& t, const Counters& c, const isa::Progr
     r["snn_over_ann_area"] = ann_area > 0 ? area.total_mm2 / ann_area : 0.0;
     r["iso_area"] = iso_area(area.total_mm2, ann_area);
     r["ratio_ann_over_snn"] = e.total_j > 0 ? ae.total_j / e.total_j : 0.0;
+    // Sensitivity of the point's ANN/SNN to the SRAM energy per bit (every SRAM of both scaled).
+    for (const auto& [k, name] : {std::pair{0.5, "sram_half"}, std::pair{2.0, "sram_double"}}) {
+      const double s_j = snn_price(x, p, snn, st, k).total_j, a_j = ann_arch_energy(p, spn, ann, at, k).total_j;
+      r["sensitivity"][name] = {{"snn", s_j}, {"ann", a_j}, {"ratio_ann_over_snn", s_j > 0 ? a_j / s_j : 0.0}};
+    }
     r["j_per_sample"] = samples > 0 ? e.total_j / samples : 0.0;
     r["weight_rd_bits"] = x.weight_rd;
     r["vmem_rd_bits"] = x.vmem_rd;

@@ -155,6 +155,10 @@ void report_agrees_with_its_sources() {
     EXPECT_EQ(s.at(pre + "dataflow_best_window").get<double>(), df.at("best").at("window").get<double>()) << pre;
     EXPECT_EQ(df.at("grid").at("windows").size() * df.at("grid").at("batches").size(), 18u) << pre;
     EXPECT_TRUE(df.at("check").at("equal").get<bool>()) << pre;
+    // The best point's SRAM sensitivity: its SNN energy grows with the SRAM energy per bit.
+    const json& sens = df.at("best").at("sensitivity");
+    EXPECT_LT(sens.at("sram_half").at("snn").get<double>(), df.at("best").at("total").get<double>()) << pre;
+    EXPECT_GT(sens.at("sram_double").at("snn").get<double>(), df.at("best").at("total").get<double>()) << pre;
     const std::string line = fmt::format("time_batched W={:.0f} B={:.0f}: {:.4f}x (event in the same model {:.4f}x)",
                                          s.at(pre + "dataflow_best_window").get<double>(),
                                          s.at(pre + "dataflow_best_batch").get<double>(),
