@@ -51,7 +51,7 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
   sub.add_option("--aabb", sp->aabb, "occupancy grid covers [-A, A]^3")->capture_default_str()->check(CLI::PositiveNumber);
   sub.add_option("--grid-warmup", sp->grid_warmup, "iterations before the grid starts skipping")->capture_default_str()->check(CLI::NonNegativeNumber);
   sub.add_option("--grid-dilate", sp->grid_dilate, "dilate the occupancy grid by this many cells (keeps sub-cell structures sampled)")->capture_default_str()->check(CLI::NonNegativeNumber);
-  sub.add_option("--grid-from", sp->grid_from, "use this model's occupancy grid (same res and AABB) instead of all cells until --grid-warmup");
+  sub.add_option("--grid-from", sp->grid_from, "use this model's occupancy grid (same res and AABB) instead of all cells until --grid-warmup; after it, the estimated grid stays inside this one");
   auto* sbias = sub.add_option("--sigma-bias-init", sp->sigma_bias_init, "initial bias of a new model's density output (default: the PyTorch-style init)");
   sub.add_flag("--no-grid", *no_grid, "do not use an occupancy grid");
   sub.add_option("--eval-views", sp->eval_views, "evaluate on the first N val/test views (-1: all)")->capture_default_str();

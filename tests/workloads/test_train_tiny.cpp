@@ -34,6 +34,15 @@ train::TrainSpec tiny_spec() {
   s.progress = false;
   return s;
 }
+// A few iterations of 128 rays on one thread, no evaluation (the grid tests).
+train::TrainSpec short_spec(int iters) {
+  auto s = tiny_spec();
+  s.iters = iters;
+  s.batch_rays = 128;
+  s.threads = 1;
+  s.eval_views = 0;
+  return s;
+}
 // spheres at res×res written to tmpdir()/name and loaded (train + val).
 train::TrainData spheres(const std::string& name, int res, int n_train, int n_val) {
   const std::string dir = tmpdir() + "/" + name;
@@ -146,11 +155,7 @@ TEST(TrainTiny, QcfsFineTuneFromAFloatModel) {
 
 TEST(TrainTiny, GridFromAndSigmaBiasInit) {
   const auto data = spheres("spheres16g", 16, 10, 1);
-  auto s = tiny_spec();
-  s.iters = 4;
-  s.batch_rays = 128;
-  s.threads = 1;
-  s.eval_views = 0;
+  auto s = short_spec(4);
   s.grid_warmup = 100;  // never reached: the prior grid is used throughout
   // A prior whose occupied cells are the half x < 0 of the AABB: every ray still samples, but
   // fewer points than Nc; an empty prior leaves no sample at all.
@@ -191,4 +196,35 @@ TEST(TrainTiny, GridFromAndSigmaBiasInit) {
   EXPECT_NEAR(rb.model.coarse.sigma.b[0], 0.25f, 1e-5f);
   b.sigma_bias_init = -50.f;
   EXPECT_THROW(train::train(data, b), Error);
+}
+
+// After --grid-warmup the estimator takes over from a --grid-from prior; it must not mark a cell
+// the prior leaves empty, where the model never had a sample. Here the σ bias is so high that
+// the density is > threshold at every point, so without the bound the first refresh floods the
+// grid (the vanilla lego leg of issue 17 diverged this way: samples per ray 3 -> 43).
+TEST(TrainTiny, GridFromBoundsTheEstimatedGrid) {
+  const auto data = spheres("spheres16b", 16, 10, 1);
+  auto s = short_spec(6);
+  s.lr = s.lr_final = 1e-7f;  // the weights stay where they start
+  s.sigma_bias_init = 50.f;
+  s.grid_warmup = 2;
+  s.grid_every = 1;
+  s.grid_res = 16;
+  const auto base = train::train(data, s);
+  nerf::Model pm = base.model;
+  pm.grid = nerf::OccupancyGrid(s.grid_res, {-s.aabb, -s.aabb, -s.aabb}, {s.aabb, s.aabb, s.aabb}, false);
+  for (size_t c = 0; c < pm.grid->n_cells() / 2; ++c) pm.grid->occ[c] = 1;
+  const std::string p = tmpdir() + "/prior_bound.safetensors";
+  nerf::save_model(p, pm);
+  for (const int dilate : {0, 2}) {
+    auto g = s;
+    g.grid_from = p;
+    g.grid_dilate = dilate;
+    const auto r = train::train(data, g);
+    ASSERT_EQ(r.history.size(), 6u);
+    for (const auto& h : r.history) EXPECT_LE(h.occupied, 0.5) << "dilate " << dilate << " iteration " << h.iter;
+    // σ > threshold everywhere: every cell of the prior stays occupied, none outside it.
+    ASSERT_TRUE(r.model.grid.has_value());
+    EXPECT_EQ(r.model.grid->occ, pm.grid->occ) << "dilate " << dilate;
+  }
 }

@@ -414,6 +414,13 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
       }
     });
     est.update(cells, sd);
+    // A --grid-from prior bounds the estimated grid: the model never had a sample in a cell the
+    // prior marks empty, so its density there is untrained (with a positive σ bias, > 0 almost
+    // everywhere) and would flood the grid at the first refresh (the vanilla lego leg of issue 17:
+    // samples per ray 3 -> 43 at --grid-warmup, PSNR 21 -> 12 dB). Cells inside it are still
+    // pruned and regrown from the model's density.
+    if (prior)
+      for (size_t c = 0; c < est.grid.occ.size(); ++c) est.grid.occ[c] = est.grid.occ[c] && prior->occ[c];
   };
 
   // The grid a file stores is the one the last iteration sampled with: the estimator's, or

@@ -50,7 +50,8 @@ struct TrainSpec {
   float grid_threshold = 0.01f;  // on σ·δ_ref, δ_ref = (far-near)/n_coarse
   int grid_dilate = 0;      // the binary grid is dilated by this many cells (OccupancyEstimator::dilate)
   // A model file whose occupancy grid (same res and AABB) is used instead of "every cell
-  // occupied" for the first `grid_warmup` iterations; empty: none.
+  // occupied" for the first `grid_warmup` iterations, and bounds the estimated grid after them
+  // (a cell it marks empty stays empty: the model never sampled there); empty: none.
   std::string grid_from;
   // A new model's σ output bias; NaN keeps the PyTorch-style init of make_network. A deep net
   // (the vanilla preset, seed 0) can start with raw σ < 0 at every point: σ = max(0, raw) then
