@@ -10,7 +10,9 @@
 #include "Vsnpu_top.h"
 #include "snpu_params.h"
 #include "verilated_cov.h"
+#if VM_TRACE_FST
 #include "verilated_fst_c.h"
+#endif
 
 #include <fmt/format.h>
 
@@ -95,7 +97,9 @@ struct RtlBackend::Impl {
   std::unique_ptr<VerilatedModel<Vsnpu_top>> hw;
   VerilatedContext* ctx = nullptr;
   Vsnpu_top* top = nullptr;
+#if VM_TRACE_FST
   std::unique_ptr<VerilatedFstC> fst;
+#endif
   uint64_t ticks = 0;
   std::vector<std::vector<LayerLayout>> layout;  // per net
   int loaded_net = -1;                           // whose code and descriptors are loaded
@@ -105,13 +109,18 @@ struct RtlBackend::Impl {
   void tick() {
     top->clk_i = 0;
     top->eval();
-    if (fst) fst->dump(ctx->time());
+    dump();
     ctx->timeInc(1);
     top->clk_i = 1;
     top->eval();
-    if (fst) fst->dump(ctx->time());
+    dump();
     ctx->timeInc(1);
     ++ticks;
+  }
+  void dump() {
+#if VM_TRACE_FST
+    if (fst) fst->dump(ctx->time());
+#endif
   }
   void reset() {
     top->rst_ni = 0;
@@ -372,10 +381,15 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
   m.ctx = &m.hw->context();
   m.top = &m.hw->model();
   if (!m.opt.fst_trace.empty()) {
+#if VM_TRACE_FST
     m.fst = std::make_unique<VerilatedFstC>();
     m.top->trace(m.fst.get(), 99);
     m.fst->open(m.opt.fst_trace.c_str());
     if (!m.fst->isOpen()) fail("rtl: cannot open FST trace {}", m.opt.fst_trace);
+#else
+    fail("rtl: FST trace {} asked for, but this build has no waveforms (configure with -DSPIKENERF_RTL_TRACE=ON)",
+         m.opt.fst_trace);
+#endif
   }
   m.reset();
   m.load_parameters();
@@ -384,7 +398,9 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
 RtlBackend::~RtlBackend() {
   Impl& m = *impl_;
   if (m.hw) m.hw->enter();
+#if VM_TRACE_FST
   if (m.fst) m.fst->close();
+#endif
   if (m.top) m.top->final();
   if (params::kCoverage && m.ctx) {
     std::string path = m.opt.coverage_file;
