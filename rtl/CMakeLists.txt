@@ -11,6 +11,17 @@ option(SPIKENERF_RTL_COVERAGE "Verilate rtl/src with --coverage-line (scripts/rt
 # dumps and marks its activity every cycle), so only a build that asks for them has them.
 option(SPIKENERF_RTL_TRACE "Verilate snpu_top with --trace-fst (RtlOptions::fst_trace waveforms)" OFF)
 set(SPIKENERF_RTL_VERILATOR_ARGS "" CACHE STRING "Extra Verilator arguments for snpu_top (e.g. --prof-cfuncs for a profile)")
+# GCC profile-guided optimisation of the verilated model and its harness: the build compiles an
+# instrumented copy (spikenerf_rtl_train), runs it on a few random programs (rtl/pgo) and
+# compiles spikenerf_rtl with that profile. On by default where it applies (GCC, Release,
+# neither coverage nor sanitizers); the regression checks the optimised model like any other.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT SPIKENERF_RTL_COVERAGE
+   AND NOT SPIKENERF_SANITIZE)
+  set(_pgo_default ON)
+else()
+  set(_pgo_default OFF)
+endif()
+option(SPIKENERF_RTL_PGO "Profile-guided optimisation of the verilated model (GCC; trained at build time)" ${_pgo_default})
 set(SPIKENERF_RTL_MODEL_CXX_FLAGS "" CACHE STRING "Extra C++ flags for the verilated model's sources only (e.g. -g for perf annotate)")
 
 file(GLOB rtl_sv CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.sv)
@@ -112,13 +123,55 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   # Verilated code is not ours: Verilator's runtime (verilated_*.cpp) and the generated model
   # build with -w, and its headers are system headers for the harness, so -Wall -Wextra stays
   # on for rtl/tb/*.cpp only.
+  # With SPIKENERF_RTL_PGO these sources use the training's profile in spikenerf_rtl (not in
+  # spikenerf_rtl_train, which compiles the same files to write it); the harness has none.
+  set(_pgo_use ${CMAKE_CURRENT_BINARY_DIR}/pgo/use)
+  set(_model_opts -w ${SPIKENERF_RTL_MODEL_CXX_FLAGS})
+  if(SPIKENERF_RTL_PGO)
+    list(APPEND _model_opts "$<$<STREQUAL:$<TARGET_PROPERTY:NAME>,spikenerf_rtl>:-fprofile-use=${_pgo_use};-fprofile-partial-training;-Wno-error=coverage-mismatch>")
+  endif()
   get_target_property(_rtl_srcs spikenerf_rtl SOURCES)
   foreach(_s ${_rtl_srcs})
     if(NOT _s MATCHES "^${CMAKE_CURRENT_SOURCE_DIR}/tb/")
-      set_source_files_properties(${_s} TARGET_DIRECTORY spikenerf_rtl PROPERTIES COMPILE_OPTIONS "-w;${SPIKENERF_RTL_MODEL_CXX_FLAGS}")
+      set_source_files_properties(${_s} TARGET_DIRECTORY spikenerf_rtl PROPERTIES COMPILE_OPTIONS "${_model_opts}")
     endif()
   endforeach()
   target_include_directories(spikenerf_rtl SYSTEM PUBLIC ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
+  if(SPIKENERF_RTL_PGO)
+    if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      message(FATAL_ERROR "SPIKENERF_RTL_PGO needs GCC (the compiler is ${CMAKE_CXX_COMPILER_ID})")
+    endif()
+    # The training executable: the same sources (model, Verilator runtime, harness) compiled
+    # with -fprofile-generate, plus rtl/pgo/train_main.cpp. GCC names each profile after the
+    # object's path, so the profiles of spikenerf_rtl_train.dir are renamed to spikenerf_rtl.dir.
+    set(_pgo_gen ${CMAKE_CURRENT_BINARY_DIR}/pgo/gen)
+    set(_train_srcs ${CMAKE_CURRENT_SOURCE_DIR}/pgo/train_main.cpp)
+    foreach(_s ${_rtl_srcs})
+      if(_s MATCHES "\\.cpp$")
+        list(APPEND _train_srcs ${_s})
+      endif()
+    endforeach()
+    add_executable(spikenerf_rtl_train ${_train_srcs})
+    target_include_directories(spikenerf_rtl_train PRIVATE $<TARGET_PROPERTY:spikenerf_rtl,INCLUDE_DIRECTORIES>)
+    target_include_directories(spikenerf_rtl_train SYSTEM PRIVATE ${VERILATOR_ROOT}/include ${VERILATOR_ROOT}/include/vltstd)
+    target_compile_definitions(spikenerf_rtl_train PRIVATE $<TARGET_PROPERTY:spikenerf_rtl,COMPILE_DEFINITIONS>)
+    target_link_libraries(spikenerf_rtl_train PRIVATE spikenerf::sim_common spikenerf::arch spikenerf::compiler_isa)
+    target_compile_options(spikenerf_rtl_train PRIVATE -fprofile-generate=${_pgo_gen} -fprofile-update=single)
+    target_link_options(spikenerf_rtl_train PRIVATE -fprofile-generate=${_pgo_gen})
+    set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/pgo/use.stamp)
+    add_custom_command(OUTPUT ${_stamp}
+      COMMAND ${CMAKE_COMMAND} -E rm -rf ${_pgo_gen} ${_pgo_use}
+      COMMAND spikenerf_rtl_train
+      COMMAND ${CMAKE_COMMAND} -DGEN=${_pgo_gen} -DUSE=${_pgo_use} -P ${CMAKE_CURRENT_SOURCE_DIR}/pgo/rename_profiles.cmake
+      COMMAND ${CMAKE_COMMAND} -E touch ${_stamp}
+      DEPENDS spikenerf_rtl_train ${CMAKE_CURRENT_SOURCE_DIR}/pgo/rename_profiles.cmake
+      WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+      COMMENT "Training the verilated model's profile (SPIKENERF_RTL_PGO)" VERBATIM)
+    add_custom_target(spikenerf_rtl_profile DEPENDS ${_stamp})
+    # Every object of spikenerf_rtl is compiled after the training in the same build; code the
+    # training did not reach is optimised as without a profile (-fprofile-partial-training).
+    add_dependencies(spikenerf_rtl spikenerf_rtl_profile)
+  endif()
 else()
   add_library(spikenerf_rtl INTERFACE)
   target_link_libraries(spikenerf_rtl INTERFACE spikenerf::sim_common)
