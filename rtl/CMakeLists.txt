@@ -50,10 +50,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
     math(EXPR _maxd "${_maxd} * 2")
   endwhile()
   # The packet memory holds the spec's packet.samples; the other memory sizes are enough for
-  # the regression and a NeRF crop (checked at run time).
+  # the regression and a NeRF crop (checked at run time). WMax: the spike buffer's window
+  # slots; BMax: the lane psum/membrane file entries of time_batched (W·S <= BMax); a spike id
+  # {slot, batch index, neuron} is 16 bits: clog2(WMax) + clog2(BMax) + clog2(MaxN) <= 16.
   set(SNPU_PARAMS
     NCores=${_cores} NLanes=${_lanes} ELanes=${_enc} NEts=${_ets} MaxD=${_maxd} MaxLinks=16
-    MaxP=${_packet} MaxL=16 MaxIn=256 MaxN=256 MaxCode=256 WDepth=16384 BDepth=256 VDepth=16384)
+    MaxP=${_packet} MaxL=16 MaxIn=256 MaxN=256 MaxCode=256 WDepth=16384 BDepth=256 VDepth=16384
+    WMax=8 BMax=32)
   if(SPIKENERF_RTL_COVERAGE)
     set(_cov true)
   else()

@@ -28,4 +28,19 @@ Program random_program(uint64_t seed, const RandomProgramOptions& o = {});
 // event step loop back.
 Program reschedule(const Program& p, const LoopSchedule& s);
 
+// A random loop schedule for `p` (the property tests of systemc and rtl draw theirs here):
+// window 1..max_window, batch 1..max_batch and, for a one-network program in a third of the
+// draws, a random loop order per layer (else time_batched for all). `g` is any 64-bit
+// generator value source: it is called for each draw, in that order.
+template <class Gen>
+LoopSchedule random_schedule(Gen& g, const Program& p, uint32_t max_window, uint32_t max_batch) {
+  LoopSchedule s;
+  s.window = 1 + static_cast<uint32_t>(g() % max_window);
+  s.batch = 1 + static_cast<uint32_t>(g() % max_batch);
+  if (p.nets.size() == 1 && g() % 3 == 0)
+    for (size_t l = 0; l < p.nets[0].layers.size(); ++l)
+      s.order.push_back(g() % 2 ? LoopOrder::TIME_BATCHED : LoopOrder::EVENT);
+  return s;
+}
+
 }  // namespace spikenerf::isa

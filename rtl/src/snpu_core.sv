@@ -10,6 +10,15 @@
 //   and a write cycle with one; spikes to the FIFO when they fit) -> CsStall (fifo_full) ...
 //   -> CsDrain (until the FIFO is empty) -> CsHop (until none of the core's spikes is still
 //   on the router's links after this cycle).
+// A time_batched step (one batch of S samples over a window of W steps, docs/architecture.md
+// "Dataflows") runs a second sequencer over the same macros, per chunk:
+//   TbBias (bias read, psum file clear) -> TbLoad (S cycles: one vmem row into the membrane
+//   file per cycle; the last one scans the window's union for the first spiking row and
+//   issues its first beat) -> TbRow (the row's beats, then one add per (step, sample) that
+//   spiked on it into its psum entry; the last add scans for the next row and issues its
+//   first beat) -> TbUpd (W * S cycles, step-major: membrane + bias + psum, one saturation,
+//   the compare, the spikes of that (step, sample) to the FIFO when they fit, else TbStall)
+//   -> TbWb (S cycles: the membrane file back to the vmem) -> the next chunk, or CsDrain/CsHop.
 module snpu_core #(
   parameter int NLanes  = 4,
   parameter int MaxD    = 32,
@@ -18,6 +27,14 @@ module snpu_core #(
   parameter int WDepth  = 1024,
   parameter int BDepth  = 64,
   parameter int VDepth  = 1024,
+  parameter int MaxP    = 64,
+  parameter int MaxN    = 64,
+  parameter int WMax    = 8,
+  parameter int BMax    = 32,
+  localparam int Pw  = $clog2(MaxP),
+  localparam int Nw  = $clog2(MaxN),
+  localparam int Kw  = $clog2(WMax),
+  localparam int Bw  = $clog2(BMax),
   localparam int WAw = $clog2(WDepth),
   localparam int BAw = $clog2(BDepth),
   localparam int VAw = $clog2(VDepth)
@@ -45,6 +62,18 @@ module snpu_core #(
   input  logic                      link_busy_i,    // the router: a spike of this core is
                                                     // still on a link after this cycle
   input  logic [15:0]               depth_i,
+  // time_batched (held for the step): the window's steps, the batch's samples.
+  input  logic                      tb_i,
+  input  logic [15:0]               win_i,
+  input  logic [15:0]               bs_i,
+  input  logic [BMax-1:0][Pw-1:0]   bl_i,
+  // The (step, sample) bits of the row being loaded (the spike buffer, one cycle after the
+  // scan found it) and their signs.
+  output logic                      q_en_o,
+  output logic [1:0]                q_seg_o,
+  output logic [15:0]               q_idx_o,
+  input  logic [BMax-1:0]           q_mask_i,
+  input  logic [BMax-1:0]           q_neg_i,
   // Source segments and vectors of the sample (from the spike buffer).
   input  logic [2:0]                n_src_i,
   input  logic [3:0][15:0]          src_begin_i,
@@ -66,6 +95,12 @@ module snpu_core #(
   output logic [15:0]               n_wb_o,         // neurons written back this cycle
   output logic [15:0]               n_sat_o,
   output logic [15:0]               n_fire_o,
+  output logic [15:0]               n_ld_o,         // time_batched, lanes of this cycle's:
+  output logic [15:0]               n_tbwb_o,       //   membrane load, write-back,
+  output logic [15:0]               n_breg_o,       //   bias read, weight-row load,
+  output logic [15:0]               n_wrow_o,       //   add, neuron update
+  output logic [15:0]               n_add_o,
+  output logic [15:0]               n_upd_o,
   output logic [15:0]               st_wf_o,        // this step's stalls, incl. this cycle
   output logic [15:0]               st_bank_o,
   output logic [15:0]               st_fifo_o,
@@ -89,8 +124,9 @@ module snpu_core #(
   input  logic [47:0]               host_data_i
 );
 
-  typedef enum logic [2:0] {
-    CsIdle, CsChunk, CsSpk, CsWb, CsStall, CsDrain, CsHop
+  typedef enum logic [3:0] {
+    CsIdle, CsChunk, CsSpk, CsWb, CsStall, CsDrain, CsHop,
+    TbBias, TbLoad, TbRow, TbUpd, TbStall, TbWb
   } cstate_e;
 
   cstate_e     st_d, st_q;
@@ -107,6 +143,14 @@ module snpu_core #(
   logic [15:0] hk_d, hk_q;              // and its chunk
   logic [15:0] swf_d, swf_q, sbank_d, sbank_q, sfifo_d, sfifo_q, sdrain_d, sdrain_q;
   logic [15:0] fired_d, fired_q;
+  // time_batched: the load/write-back sample, the update's (step, sample), the row's pending
+  // (step, sample) adds and their signs, whether the row's bits arrive this cycle.
+  typedef struct packed {
+    logic [15:0]     s, uk, us, qi;   // qi: the row's source index, for the query
+    logic [BMax-1:0] pend, pneg;
+  } tbr_t;
+  tbr_t        tr_d, tr_q;
+  logic        fresh_d, fresh_q;
   cstate_e     st_n;
   logic [15:0] k_n, swf_n, sbank_n, sfifo_n, sdrain_n, fired_n;
 
@@ -116,7 +160,8 @@ module snpu_core #(
   logic [15:0] sc_idx, sc_cur_pos;
 
   logic scan;  // the scanner's result is used this cycle (the spike buffer reads for it)
-  assign scan   = st_q == CsChunk || (st_q == CsSpk && hi_q == 16'd0);
+  logic tb_scan;  // time_batched: the next spiking row of the window's union is searched
+  assign scan   = st_q == CsChunk || (st_q == CsSpk && hi_q == 16'd0) || tb_scan;
   assign scan_o = scan;
 
   snpu_spike_scan #(.Sw (Sw)) u_scan (
@@ -159,6 +204,13 @@ module snpu_core #(
   logic [NLanes-1:0] rmask;             // lanes whose weight is complete after the beat
   logic              vrd;               // one vmem port: the read cycle of the write-back
   logic              wb_cycle;          // CsWb's write cycle
+  logic              tb_clr, tb_ld, tb_add, tb_upd, tb_wb;  // time_batched datapath
+  logic [Bw-1:0]     tb_u;              // psum entry of the add
+  logic              tb_neg;
+  logic [BMax-1:0]   cur_pend, cur_neg;
+  logic [Bw-1:0]     upd_u;             // psum entry of the update: k * S + s
+  logic [Pw-1:0]     tb_p;              // the sample of the load / write-back
+  logic              drain_more;        // spikes left in the FIFO after this cycle's push
 
   assign waddr = WAw'(wbase_i + 32'(rd_row) * 32'(chunks0_i) + 32'(k_q));
   assign wrow_bits = 16'(32'(lanes_i) * 32'(wbits_i));
@@ -179,7 +231,10 @@ module snpu_core #(
     end
   end
   assign baddr = BAw'(bbase_i + 32'(k_q));
-  assign vaddr = VAw'(vbase_i + 32'(p_i) * 32'(chunks0_i) + 32'(k_q));
+  assign tb_p  = bl_i[tr_q.s[Bw-1:0]];
+  assign vaddr = VAw'(vbase_i + (tb_i ? 32'(tb_p) : 32'(p_i)) * 32'(chunks0_i) + 32'(k_q));
+  assign upd_u = Bw'(32'(tr_q.uk) * 32'(bs_i) + 32'(tr_q.us));
+  assign drain_more = fcount != 16'(fpop) || push_fire != '0;
   assign last_chunk = (32'(k_q) + 32'd1) * 32'(lanes_i) >= 32'(m_i);
 
   // The chunk's valid lanes: the first min(lanes, m - k*lanes).
@@ -192,12 +247,16 @@ module snpu_core #(
   end
 
   // The neuron indices of the lanes whose spikes are offered to the FIFO (only then).
+  // time_batched: the id names the (step, batch index) too: {k, s, neuron}.
   always_comb begin
     logic [15:0] first;
     first = 16'(32'(base_i) + 32'(kd) * 32'(lanes_i));
     push_idx = '0;
     if (push_fire != '0) begin
-      for (int n = 0; n < NLanes; n++) push_idx[n] = first + 16'(n);
+      for (int n = 0; n < NLanes; n++) begin
+        push_idx[n] = first + 16'(n);
+        if (tb_i) push_idx[n] = 16'({Kw'(tr_q.uk), Bw'(tr_q.us), Nw'(first + 16'(n))});
+      end
     end
   end
 
@@ -205,9 +264,17 @@ module snpu_core #(
   // while stalled (kept apart from the sequencer so the FIFO's admission is not a loop).
   always_comb begin
     push_fire = '0;
-    if (wb_cycle && !is_out_i) push_fire = fire;
-    if (st_q == CsStall) push_fire = held_q;
+    if ((wb_cycle || st_q == TbUpd) && !is_out_i) push_fire = fire;
+    if (st_q == CsStall || st_q == TbStall) push_fire = held_q;
   end
+
+  // After a chunk's last cycle: the next chunk, else the FIFO drain, else the router's last
+  // hops, else the step is over (this is its last cycle).
+  // (Signals, not a function: the sequencer's block must stay splittable for Verilator.)
+  cstate_e tail;    // after the last chunk
+  logic step_over;  // tail == CsIdle and this was the last chunk
+  assign tail      = drain_more ? CsDrain : (fpop || link_busy_i) ? CsHop : CsIdle;
+  assign step_over = last_chunk && tail == CsIdle;
 
   always_comb begin
     st_n     = st_q;
@@ -227,6 +294,8 @@ module snpu_core #(
     sfifo_n  = sfifo_q;
     sdrain_n = sdrain_q;
     fired_n  = fired_q;
+    tr_d     = tr_q;
+    fresh_d  = 1'b0;
     chunk_clear = 1'b0;
     add         = add_q;
     wb          = 1'b0;
@@ -291,17 +360,9 @@ module snpu_core #(
           if (fits) begin
             push    = 1'b1;
             fired_n = fired_q + 16'($countones(push_fire));
-            if (!last_chunk) begin
-              k_n  = k_q + 16'd1;
-              st_n = CsChunk;
-            end else if (32'(fcount) - 32'(fpop) + 32'($countones(push_fire)) != 0) begin
-              st_n = CsDrain;
-            end else if (fpop || link_busy_i) begin
-              st_n = CsHop;
-            end else begin
-              st_n   = CsIdle;
-              last_o = 1'b1;
-            end
+            if (!last_chunk) k_n = k_q + 16'd1;
+            st_n   = last_chunk ? tail : CsChunk;
+            last_o = step_over;
           end else begin
             st_n    = CsStall;
             sfifo_n = sfifo_q + 16'd1;
@@ -322,10 +383,106 @@ module snpu_core #(
         end
       end
 
+      // ---------------------------------------------------------- time_batched
+      TbBias: begin
+        tr_d.s  = '0;
+        st_n = TbLoad;
+      end
+
+      TbLoad, TbRow: begin
+        if (st_q == TbLoad) begin
+          tr_d.s = tr_q.s + 16'd1;
+          if (tb_scan) begin  // the last load: the first row's first beat
+            sc_cur_seg = '0;
+            sc_cur_pos = src_begin_i[0];
+          end
+        end else if (hi_q != 16'd0) begin
+          rd     = 1'b1;  // the row needs more beats
+          swf_n  = swf_q + 16'd1;
+          tr_d.pend = cur_pend;
+          tr_d.pneg = cur_neg;
+        end else begin  // the row is in: one (step, sample) adds it
+          tr_d.pend = tb_left;
+          tr_d.pneg = cur_neg;
+        end
+        if (tb_scan) begin
+          if (sc_found) begin
+            rd      = 1'b1;
+            rd_row  = src_row_i[sc_seg] + sc_idx - src_begin_i[sc_seg];
+            seg_d   = sc_seg;
+            pos_d   = sc_idx + 16'd1;
+            row_d   = rd_row;
+            tr_d.qi    = sc_idx;
+            fresh_d = 1'b1;
+            st_n    = TbRow;
+          end else begin
+            tr_d.uk = '0;
+            tr_d.us = '0;
+            st_n = TbUpd;
+          end
+        end
+        if (rd) hi_d = hi_n >= wrow_bits ? 16'd0 : hi_n;
+      end
+
+      TbUpd, TbStall: begin
+        if (st_q == TbUpd) held_d = is_out_i ? '0 : fire;
+        if (fits) begin
+          push    = 1'b1;
+          fired_n = fired_q + 16'($countones(push_fire));
+          if (tr_q.us + 16'd1 < bs_i) begin
+            tr_d.us = tr_q.us + 16'd1;
+            st_n = TbUpd;
+          end else if (tr_q.uk + 16'd1 < win_i) begin
+            tr_d.us = '0;
+            tr_d.uk = tr_q.uk + 16'd1;
+            st_n = TbUpd;
+          end else begin
+            tr_d.s  = '0;
+            st_n = TbWb;
+          end
+        end else begin
+          st_n    = TbStall;
+          sfifo_n = sfifo_q + 16'd1;
+        end
+      end
+
+      TbWb: begin
+        tr_d.s = tr_q.s + 16'd1;
+        if (tr_q.s + 16'd1 >= bs_i) begin
+          if (!last_chunk) k_n = k_q + 16'd1;
+          st_n   = last_chunk ? tail : TbBias;
+          last_o = step_over;
+        end
+      end
+
       default: st_n = CsIdle;
     endcase
+    if (tb_add && k_q == 16'd0) first_chunk_add_o = 1'b1;
   end
 
+
+  // The time_batched datapath of this cycle, from the registers only (the sequencer above and
+  // the spike buffer read it): which macro access, which psum entry, whether the scanner runs.
+  logic [BMax-1:0] tb_left;  // the row's adds after this one
+  always_comb begin
+    tb_clr   = st_q == TbBias;
+    tb_ld    = st_q == TbLoad;
+    tb_upd   = st_q == TbUpd;
+    tb_wb    = st_q == TbWb;
+    tb_add   = st_q == TbRow && hi_q == 16'd0;
+    cur_pend = fresh_q ? q_mask_i : tr_q.pend;
+    cur_neg  = fresh_q ? q_neg_i : tr_q.pneg;
+    tb_u     = '0;
+    tb_neg   = 1'b0;
+    tb_left  = cur_pend;
+    if (tb_add) begin
+      tb_u    = Bw'(snpu_pkg::ffs64(64'(cur_pend)));
+      tb_neg  = cur_neg[tb_u];
+      tb_left = cur_pend & ~(BMax'(1) << tb_u);
+    end
+    // The last load, or a row's last add: the next row's first beat goes under it.
+    tb_scan = (tb_ld && tr_q.s + 16'd1 >= bs_i) || (tb_add && tb_left == '0);
+  end
 
   // A new step starts right after the last cycle of the previous one (start_i comes from the
   // controller's barrier, which reads last_o: kept in its own block).
@@ -345,7 +502,7 @@ module snpu_core #(
       sdrain_d = '0;
       fired_d  = '0;
       if (m_i != 16'd0) begin
-        st_d = CsChunk;
+        st_d = tb_i ? TbBias : CsChunk;
       end else begin
         st_d = CsIdle;
       end
@@ -371,6 +528,8 @@ module snpu_core #(
       sfifo_q  <= '0;
       sdrain_q <= '0;
       fired_q  <= '0;
+      tr_q     <= '0;
+      fresh_q  <= 1'b0;
     end else begin
       st_q     <= st_d;
       k_q      <= k_d;
@@ -389,6 +548,8 @@ module snpu_core #(
       sfifo_q  <= sfifo_d;
       sdrain_q <= sdrain_d;
       fired_q  <= fired_d;
+      tr_q     <= tr_d;
+      fresh_q  <= fresh_d;
     end
   end
 
@@ -399,8 +560,17 @@ module snpu_core #(
   assign st_drain_o = sdrain_n;
   assign fired_o    = fired_n;
   assign n_wb_o     = wb ? 16'($countones(valid)) : 16'd0;
-  assign n_sat_o    = wb ? 16'($countones(sat)) : 16'd0;
-  assign n_fire_o   = (wb && !is_out_i) ? 16'($countones(fire)) : 16'd0;
+  assign n_sat_o    = (wb || tb_upd) ? 16'($countones(sat)) : 16'd0;
+  assign n_fire_o   = ((wb || tb_upd) && !is_out_i) ? 16'($countones(fire)) : 16'd0;
+  assign n_ld_o     = tb_ld ? 16'($countones(valid)) : 16'd0;
+  assign n_tbwb_o   = tb_wb ? 16'($countones(valid)) : 16'd0;
+  assign n_breg_o   = tb_clr ? 16'($countones(valid)) : 16'd0;
+  assign n_wrow_o   = (tb_scan && sc_found) ? 16'($countones(valid)) : 16'd0;
+  assign n_add_o    = tb_add ? 16'($countones(valid)) : 16'd0;
+  assign n_upd_o    = tb_upd ? 16'($countones(valid)) : 16'd0;
+  assign q_en_o     = fresh_q;
+  assign q_seg_o    = seg_q;
+  assign q_idx_o    = tr_q.qi;
 
   snpu_spike_fifo #(.MaxD (MaxD), .NLanes (NLanes)) u_fifo (
     .clk_i       (clk_i),
@@ -466,7 +636,7 @@ module snpu_core #(
     .waddr_i  (host_addr_i[BAw-1:0]),
     .wmask_i  (host_mask),
     .wdata_i  ({NLanes{host_data_i[31:0]}}),
-    .rd_en_i  (chunk_clear),
+    .rd_en_i  (chunk_clear || tb_clr),
     .rmask_i  ({NLanes{1'b1}}),
     .raddr_i  (baddr),
     .rdata_o  (b_row),
@@ -491,11 +661,11 @@ module snpu_core #(
     .clk_i    (clk_i),
     .rst_ni   (rst_ni),
     .clr_i    (clr_i),
-    .we_i     (wb || v_host),
-    .waddr_i  (wb ? vaddr : host_addr_i[VAw-1:0]),
-    .wmask_i  (wb ? valid : host_mask),
-    .wdata_i  (wb ? v_new : {NLanes{host_data_i}}),
-    .rd_en_i  ((wb && vports_i >= 2'd2) || vrd),
+    .we_i     (wb || tb_wb || v_host),
+    .waddr_i  ((wb || tb_wb) ? vaddr : host_addr_i[VAw-1:0]),
+    .wmask_i  ((wb || tb_wb) ? valid : host_mask),
+    .wdata_i  (wb ? v_new : tb_wb ? m_row : {NLanes{host_data_i}}),
+    .rd_en_i  ((wb && vports_i >= 2'd2) || vrd || tb_ld),
     .rmask_i  ({NLanes{1'b1}}),
     .raddr_i  (vaddr),
     .rdata_o  (v_row),
@@ -504,7 +674,51 @@ module snpu_core #(
     .xrdata_o (xdata)
   );
 
-  // The lanes: an AC lane and the neuron update (evaluated only in the write-back).
+  // time_batched lane state (docs/architecture.md, "Dataflows"), as two register-file macros
+  // whose row holds a word per lane: the membrane file (BMax entries: sample s of the batch)
+  // and the psum file (BMax entries: (step, sample) k * S + s, flash-cleared per chunk); the
+  // bias stays in the bias macro's output register and the weight row in the weight macro's.
+  logic [NLanes*48-1:0] m_row;          // the membrane file's row read this cycle
+  logic [NLanes*32-1:0] p_row, p_new;   // the psum file's row, and the add's result
+  logic [47:0]          m_xr_unused;
+  logic [31:0]          p_xr_unused;
+
+  snpu_sram #(.Width(48), .Depth(BMax), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0)) u_mfile (
+    .clk_i    (clk_i),
+    .rst_ni   (rst_ni),
+    .clr_i    (1'b0),
+    .we_i     (tb_ld || tb_upd),
+    .waddr_i  (Bw'(tb_ld ? tr_q.s : tr_q.us)),
+    .wmask_i  (valid),
+    .wdata_i  (tb_ld ? v_row : v_new),
+    .rd_en_i  (tb_upd || tb_wb),
+    .rmask_i  ({NLanes{1'b1}}),
+    .raddr_i  (Bw'(tb_upd ? tr_q.us : tr_q.s)),
+    .rdata_o  (m_row),
+    .xraddr_i (Bw'(0)),
+    .xlane_i  (6'd0),
+    .xrdata_o (m_xr_unused)
+  );
+
+  snpu_sram #(.Width(32), .Depth(BMax), .NLanes(NLanes), .Clearable(1'b1), .NXRd(0)) u_pfile (
+    .clk_i    (clk_i),
+    .rst_ni   (rst_ni),
+    .clr_i    (tb_clr),
+    .we_i     (tb_add),
+    .waddr_i  (tb_u),
+    .wmask_i  (valid),
+    .wdata_i  (p_new),
+    .rd_en_i  (tb_add || tb_upd),
+    .rmask_i  ({NLanes{1'b1}}),
+    .raddr_i  (tb_add ? tb_u : upd_u),
+    .rdata_o  (p_row),
+    .xraddr_i (Bw'(0)),
+    .xlane_i  (6'd0),
+    .xrdata_o (p_xr_unused)
+  );
+
+  // The lanes: an AC lane and the neuron update (evaluated only in the write-back, or in a
+  // time_batched update from the lane files).
   for (genvar n = 0; n < NLanes; n++) begin : g_lane
     logic signed [31:0] psum;
     logic               lfire, lsat;
@@ -519,14 +733,18 @@ module snpu_core #(
       .psum_o   (psum)
     );
 
+    // The time_batched add: psum[u] +/- the lane's weight (no multiplier, as the AC lane).
+    assign p_new[n*32 +: 32] = tb_neg ? p_row[n*32 +: 32] - 32'($signed(w_row[n*16 +: 16]))
+                                      : p_row[n*32 +: 32] + 32'($signed(w_row[n*16 +: 16]));
+
     snpu_neuron u_neuron (
-      .en_i        (wb),
+      .en_i        (wb || tb_upd),
       .is_out_i    (is_out_i),
       .vmem_bits_i (vmem_bits_i),
       .thr_exp_i   (thr_exp_i),
-      .state_i     (v_use[n*48 +: 48]),
+      .state_i     (tb_upd ? m_row[n*48 +: 48] : v_use[n*48 +: 48]),
       .bias_i      (b_row[n*32 +: 32]),
-      .psum_i      (psum),
+      .psum_i      (tb_upd ? p_row[n*32 +: 32] : psum),
       .state_o     (v_new[n*48 +: 48]),
       .fire_o      (lfire),
       .sat_o       (lsat)

@@ -6,6 +6,10 @@
 //   ENC  : ceil(n_in / E) cycles per active sample                        (StEnc)
 //   LAYER: per active sample, max over cores of the core's step T_c        (StStep)
 //   ETS  : ceil(R / L) * S cycles, L rays at a time                        (StEts)
+// Windows (docs/isa.md, "Windows"): WIN sets win (steps) and the batch B; ENC then runs
+// (sample, slot) pairs, the sample outermost; an event-order LAYER runs (slot, sample) steps,
+// the slot outermost; a time_batched LAYER runs one step per non-empty batch of B packet
+// samples, handing the cores the batch's active-sample list.
 module snpu_ctrl #(
   parameter int NCores  = 2,
   parameter int ELanes  = 4,
@@ -15,7 +19,10 @@ module snpu_ctrl #(
   parameter int MaxIn   = 64,
   parameter int MaxCode = 256,
   parameter int VDepth  = 1024,
+  parameter int WMax    = 8,     // spike-buffer slots: the largest window
+  parameter int BMax    = 32,    // samples of a time_batched batch (lane membrane file)
   localparam int Pw  = $clog2(MaxP),
+  localparam int Kw  = $clog2(WMax),
   localparam int Lw  = $clog2(MaxL),
   localparam int Cw  = $clog2(MaxCode),
   localparam int VAw = $clog2(VDepth)
@@ -44,13 +51,19 @@ module snpu_ctrl #(
   input  logic [ELanes-1:0]                 enc_fire_i,
   input  logic [ELanes-1:0][31:0]           enc_acc_i,
   // Spike buffer.
-  output logic                              sb_clr_o,
+  output logic [31:0]                       sb_tag_o,         // the window's tag (CLR, SETT, LOOP)
   output logic [Pw-1:0]                     sb_p_o,
+  output logic [Kw-1:0]                     sb_k_o,           // the window slot of the step
   output logic                              sb_enc_we_o,
   output logic [ELanes-1:0]                 sb_enc_valid_o,
-  output logic                              sb_stage_clr_o,
-  output logic                              sb_commit_o,
-  output logic [Lw-1:0]                     sb_commit_l_o,
+  output logic [Lw-1:0]                     sb_lay_o,         // the layer the router delivers
+  output logic                              sb_union_o,       // first cycle of a batch step
+  // Windows: the loop order of the layer (1 time_batched), the window's steps, the batch's
+  // active samples (count and list), broadcast to the spike buffer and the cores.
+  output logic                              tb_o,
+  output logic [15:0]                       win_o,
+  output logic [15:0]                       bs_o,
+  output logic [BMax-1:0][Pw-1:0]           bl_o,
   output logic [3:0]                        sb_src_kind_o,
   output logic [3:0][Lw-1:0]                sb_src_layer_o,
   // Layer step, broadcast to the cores.
@@ -82,6 +95,12 @@ module snpu_ctrl #(
   input  logic [NCores-1:0]                 core_last_i,
   input  logic [NCores-1:0]                 core_add0_i,
   input  logic [NCores-1:0][15:0]           core_n_wb_i,
+  input  logic [NCores-1:0][15:0]           core_n_ld_i,      // time_batched: membrane loads,
+  input  logic [NCores-1:0][15:0]           core_n_tbwb_i,    // write-backs, bias reads,
+  input  logic [NCores-1:0][15:0]           core_n_breg_i,    // weight-row loads, adds and
+  input  logic [NCores-1:0][15:0]           core_n_wrow_i,    // neuron updates of the cycle
+  input  logic [NCores-1:0][15:0]           core_n_add_i,     // (lanes each)
+  input  logic [NCores-1:0][15:0]           core_n_upd_i,
   input  logic [NCores-1:0][15:0]           core_n_sat_i,
   input  logic [NCores-1:0][15:0]           core_n_fire_i,
   input  logic [NCores-1:0][15:0]           core_st_wf_i,
@@ -174,6 +193,21 @@ module snpu_ctrl #(
   logic [15:0]   ech_d, ech_q;          // ETS: chunk, core, lane of the observed neuron
   logic [5:0]    ec_d, ec_q, el_d, el_q;
   logic [MaxP-1:0] active_d, active_q;
+  typedef struct packed {
+    logic [15:0] win;    // steps of the window (1 outside one)
+    logic [15:0] batch;  // WIN's sample batch B
+    logic        inwin;  // between WIN and LOOP
+    logic [15:0] k;      // window slot of the ENC / event LAYER step
+    logic        tb;     // the LAYER runs time_batched
+    logic [31:0] tag;    // window tag of the spike buffer's vectors
+    logic [Pw:0] fa;     // the LAYER's first active sample
+    logic [31:0] b0;     // first packet sample of the current batch
+  } winr_t;
+  winr_t         wr_d, wr_q;
+  logic          tbf_d, tbf_q;          // the first cycle of a batch step
+  logic          mk_list;               // a batch starts: form its list from wr_d.b0
+  logic [BMax-1:0][Pw-1:0] bl_d, bl_q;  // the batch's active samples
+  logic [15:0]   bs_d, bs_q;            // and their number S
   logic [15:0]   tact_q [MaxP];
   logic [MaxP-1:0] tact_valid_q;        // flash clear of t_act (CLR)
   logic [31:0]   encacc_q [MaxP * MaxIn];
@@ -279,13 +313,37 @@ module snpu_ctrl #(
     return r;
   endfunction
 
-  // Searched only in the states that use them (an issue; the end of a sample's ENC or step).
-  logic [Pw:0] first_act, next_act;
+  // Searched only in the states that use them (an issue; the end of a sample's ENC or step;
+  // the end of a batch: the first active sample after it).
+  logic [Pw:0]  first_act, next_act;
+  logic [31:0]  bnext, bdiv;
+  assign bdiv  = wr_q.batch == 16'd0 ? 32'd1 : 32'(wr_q.batch);
+  assign bnext = wr_q.b0 + bdiv;
   always_comb begin
     first_act = (Pw + 1)'(MaxP);
     next_act  = (Pw + 1)'(MaxP);
     if (st_q == StIssue) first_act = next_active(active_q, n_p, '0);
-    if (st_q == StEnc || st_q == StStep) next_act = next_active(active_q, n_p, (Pw + 1)'(p_q) + 1'b1);
+    if (st_q == StEnc || (st_q == StStep && !wr_q.tb)) begin
+      next_act = next_active(active_q, n_p, (Pw + 1)'(p_q) + 1'b1);
+    end
+    if (st_q == StStep && wr_q.tb && bnext < 32'(n_p)) next_act = next_active(active_q, n_p, (Pw + 1)'(bnext));
+  end
+
+  // The active samples among packet samples [b0, b0 + B) of a batch that starts (S <= BMax,
+  // checked by the host), formed only then.
+  always_comb begin
+    bl_d = bl_q;
+    bs_d = bs_q;
+    if (mk_list) begin
+      bl_d = '0;
+      bs_d = '0;
+      for (int i = 0; i < BMax; i++) begin
+        if (32'(i) < bdiv && wr_d.b0 + 32'(i) < 32'(n_p) && active_q[Pw'(wr_d.b0 + 32'(i))]) begin
+          bl_d[bs_d[$clog2(BMax)-1:0]] = Pw'(wr_d.b0 + 32'(i));
+          bs_d = bs_d + 16'd1;
+        end
+      end
+    end
   end
 
   // Encoder group.
@@ -309,7 +367,7 @@ module snpu_ctrl #(
   assign enc_coding_o = coding;
   assign enc_seed_o   = seed;
   assign enc_sid_o    = sid_q[p_q];
-  assign enc_t_o      = t_q;
+  assign enc_t_o      = t_q + wr_q.k;
   assign enc_i0_o     = i0_q;
 
   // Layer step: the barrier, and the critical core (lowest-numbered core finishing last).
@@ -317,6 +375,7 @@ module snpu_ctrl #(
   logic [5:0]  crit;
   logic [15:0] max_fired;
   logic [15:0] sum_wb, sum_sat, sum_fire;
+  logic [15:0] sum_ld, sum_tbwb, sum_breg, sum_wrow, sum_add, sum_upd;
   always_comb begin
     step_end  = 1'b1;
     crit      = '0;
@@ -324,6 +383,7 @@ module snpu_ctrl #(
     sum_wb    = '0;
     sum_sat   = '0;
     sum_fire  = '0;
+    {sum_ld, sum_tbwb, sum_breg, sum_wrow, sum_add, sum_upd} = '0;
     for (int c = NCores - 1; c >= 0; c--) begin
       if (core_busy_i[c] && !core_last_i[c]) step_end = 1'b0;
       if (core_last_i[c]) crit = 6'(c);
@@ -333,6 +393,12 @@ module snpu_ctrl #(
       sum_wb   = sum_wb + core_n_wb_i[c];
       sum_sat  = sum_sat + core_n_sat_i[c];
       sum_fire = sum_fire + core_n_fire_i[c];
+      sum_ld   = sum_ld + core_n_ld_i[c];
+      sum_tbwb = sum_tbwb + core_n_tbwb_i[c];
+      sum_breg = sum_breg + core_n_breg_i[c];
+      sum_wrow = sum_wrow + core_n_wrow_i[c];
+      sum_add  = sum_add + core_n_add_i[c];
+      sum_upd  = sum_upd + core_n_upd_i[c];
     end
   end
 
@@ -377,6 +443,9 @@ module snpu_ctrl #(
     ec_d     = ec_q;
     el_d     = el_q;
     active_d = active_q;
+    wr_d     = wr_q;
+    tbf_d    = 1'b0;
+    mk_list  = 1'b0;
     ets_j    = '0;
     clr      = 1'b0;
     tact_we  = 1'b0;
@@ -386,8 +455,6 @@ module snpu_ctrl #(
     lac_inc  = '0;
     core_start_o   = 1'b0;
     sb_enc_we_o    = 1'b0;
-    sb_stage_clr_o = 1'b0;
-    sb_commit_o    = 1'b0;
     ets_step_o     = '0;
 
     if (st_q != StIdle && st_q != StDone) cnt_inc[CntCycles] = 64'd1;
@@ -410,29 +477,52 @@ module snpu_ctrl #(
             t_d      = 16'd1;
             tend_d   = 16'd0;
             active_d = '1;
+            wr_d.win    = 16'd1;
+            wr_d.inwin  = 1'b0;
+            wr_d.tag    = wr_q.tag + 32'd1;
           end
           OpSett: begin
-            t_d    = 16'(instr[25:13]);
-            tend_d = 16'(instr[12:0]);
+            t_d     = 16'(instr[25:13]);
+            tend_d  = 16'(instr[12:0]);
+            wr_d.win   = 16'd1;
+            wr_d.inwin = 1'b0;
+            wr_d.tag   = wr_q.tag + 32'd1;
+          end
+          OpWin: begin  // win = min(W, t_end - t + 1), 1 when t > t_end
+            wr_d.win   = t_q <= tend_q && 16'(instr[25:13]) > tend_q - t_q ? tend_q - t_q + 16'd1
+                    : t_q <= tend_q ? 16'(instr[25:13]) : 16'd1;
+            wr_d.batch = 16'(instr[12:0]);
+            wr_d.inwin = 1'b1;
           end
           OpLoop: begin
-            t_d = t_q + 16'd1;
-            if (t_q + 16'd1 <= tend_q) pc_d = Cw'(instr[15:0]);
+            t_d     = t_q + wr_q.win;
+            wr_d.win   = 16'd1;
+            wr_d.inwin = 1'b0;
+            wr_d.tag   = wr_q.tag + 32'd1;
+            if (t_q + wr_q.win <= tend_q) pc_d = Cw'(instr[15:0]);
           end
           OpEnc: begin
             if (first_act != (Pw + 1)'(MaxP)) begin
               st_d = StEnc;
               p_d  = Pw'(first_act);
               i0_d = '0;
+              wr_d.k  = '0;
             end
           end
           OpLayer: begin
             lay_d = lay_sel;
+            wr_d.tb  = wr_q.inwin && instr[8];
             if (first_act != (Pw + 1)'(MaxP)) begin
               st_d = StStep;
               p_d  = Pw'(first_act);
-              core_start_o   = 1'b1;
-              sb_stage_clr_o = 1'b1;
+              wr_d.fa = first_act;
+              wr_d.k  = '0;
+              core_start_o = 1'b1;
+              if (wr_q.inwin && instr[8]) begin  // the batch of the first active sample
+                wr_d.b0    = (32'(first_act) / bdiv) * bdiv;
+                mk_list = 1'b1;
+                tbf_d   = 1'b1;
+              end
             end
           end
           OpEts: begin
@@ -462,9 +552,12 @@ module snpu_ctrl #(
           tact_we = 1'b1;
           cnt_inc[CntSteps] = 64'd1;
           i0_d = '0;
-          if (next_act == (Pw + 1)'(MaxP)) begin
+          if (wr_q.k + 16'd1 < wr_q.win) begin
+            wr_d.k = wr_q.k + 16'd1;  // the sample's next step of the window
+          end else if (next_act == (Pw + 1)'(MaxP)) begin
             st_d = StIssue;
           end else begin
+            wr_d.k = '0;
             p_d = Pw'(next_act);
           end
         end
@@ -472,16 +565,25 @@ module snpu_ctrl #(
 
       StStep: begin
         // Per-cycle sums of the cores' write-backs; the ACs once per spike (core 0, chunk 0).
-        cnt_inc[CntVReads]  = 64'(sum_wb);
-        cnt_inc[CntVWrites] = 64'(sum_wb);
-        cnt_inc[CntBias]    = 64'(sum_wb);
+        cnt_inc[CntVReads]  = 64'(sum_wb) + 64'(sum_ld);
+        cnt_inc[CntVWrites] = 64'(sum_wb) + 64'(sum_tbwb);
+        cnt_inc[CntBias]    = 64'(sum_wb) + 64'(sum_upd);
         cnt_inc[CntSat]     = 64'(sum_sat);
         cnt_inc[CntSpikes]  = 64'(sum_fire);
         lspk_inc = 64'(sum_fire);
         if (core_add0_i[0]) begin
           cnt_inc[CntAc]     = 64'(l_nout);
-          cnt_inc[CntWReads] = 64'(l_nout);
+          cnt_inc[CntWReads] = wr_q.tb ? 64'd0 : 64'(l_nout);
           lac_inc = 64'(l_nout);
+        end
+        if (wr_q.tb) begin  // time_batched: a weight row once per (row, window, batch)
+          cnt_inc[CntWReads]    = 64'(sum_wrow);
+          cnt_inc[CntBiasReads] = 64'(sum_breg);
+          cnt_inc[CntWregW]     = 64'(sum_wrow);
+          cnt_inc[CntWregR]     = 64'(sum_add);
+          cnt_inc[CntPsum]      = 64'(sum_add) + 64'(sum_upd);
+          cnt_inc[CntVregR]     = 64'(sum_upd) * 64'd2;  // the membrane and the bias register
+          cnt_inc[CntVregW]     = 64'(sum_upd);
         end
         if (step_end) begin
           cnt_inc[CntStWf]       = 64'(core_st_wf_i[crit]);
@@ -489,13 +591,24 @@ module snpu_ctrl #(
           cnt_inc[CntStFifo]     = 64'(core_st_fifo_i[crit]);
           cnt_inc[CntStDrain]    = 64'(core_st_drain_i[crit]);
           cnt_inc[CntBusyRouter] = 64'(max_fired);
-          sb_commit_o = !l_is_out;
-          if (next_act == (Pw + 1)'(MaxP)) begin
-            st_d = StIssue;
-          end else begin
+          if (wr_q.tb) begin
+            if (next_act == (Pw + 1)'(MaxP)) begin
+              st_d = StIssue;
+            end else begin  // the next non-empty batch
+              wr_d.b0    = (32'(next_act) / bdiv) * bdiv;
+              mk_list = 1'b1;
+              tbf_d   = 1'b1;
+              core_start_o = 1'b1;
+            end
+          end else if (next_act != (Pw + 1)'(MaxP)) begin
             p_d = Pw'(next_act);
-            core_start_o   = 1'b1;
-            sb_stage_clr_o = 1'b1;
+            core_start_o = 1'b1;
+          end else if (wr_q.k + 16'd1 < wr_q.win) begin  // the window's next slot, from the first sample
+            wr_d.k = wr_q.k + 16'd1;
+            p_d = Pw'(wr_q.fa);
+            core_start_o = 1'b1;
+          end else begin
+            st_d = StIssue;
           end
         end
       end
@@ -539,6 +652,10 @@ module snpu_ctrl #(
       ec_q     <= '0;
       el_q     <= '0;
       active_q <= '0;
+      wr_q     <= '{win: 16'd1, batch: 16'd1, inwin: 1'b0, k: '0, tb: 1'b0, tag: 32'd1, fa: '0, b0: '0};
+      tbf_q    <= 1'b0;
+      bl_q     <= '0;
+      bs_q     <= '0;
     end else begin
       st_q     <= st_d;
       pc_q     <= pc_d;
@@ -553,12 +670,16 @@ module snpu_ctrl #(
       ec_q     <= ec_d;
       el_q     <= el_d;
       active_q <= active_d;
+      wr_q     <= wr_d;
+      tbf_q    <= tbf_d;
+      bl_q     <= bl_d;
+      bs_q     <= bs_d;
     end
   end
 
   // Per-sample arrays: words plus flash-cleared valid bits (CLR), invalid words read as 0.
   always_ff @(posedge clk_i) begin
-    if (tact_we) tact_q[p_q] <= t_q;
+    if (tact_we) tact_q[p_q] <= t_q + wr_q.k;
     for (int e = 0; e < ELanes; e++) begin
       if (enc_we && enc_valid[e] && 32'(i0_q) + 32'(e) < MaxIn) begin
         encacc_q[32'(p_q) * MaxIn + 32'(i0_q) + 32'(e)] <= enc_acc_i[e];
@@ -607,11 +728,18 @@ module snpu_ctrl #(
   assign busy_o = st_q != StIdle && st_q != StDone;
   assign done_o = st_q == StDone;
 
-  assign sb_clr_o       = clr;
+  assign sb_tag_o       = wr_q.tag;
   assign sb_p_o         = p_q;
+  assign sb_k_o         = Kw'(wr_q.k);
   assign sb_enc_valid_o = enc_valid;
-  assign sb_commit_l_o  = lay_q;
+  assign sb_lay_o       = lay_q;
+  assign sb_union_o     = tbf_q;
   assign core_clr_o     = clr;
+  // The loop order as the cores see it when a step starts (the issue cycle decides it).
+  assign tb_o  = (st_q == StIssue) ? (op == OpLayer && wr_q.inwin && instr[8]) : wr_q.tb;
+  assign win_o = wr_q.win;
+  assign bs_o  = bs_q;
+  assign bl_o  = bl_q;
 
   assign ets_ray_start_o = ek_q == 16'd0;
   assign ets_tau_o       = tau;

@@ -11,7 +11,8 @@ package snpu_pkg;
     OpEnc   = 6'h04,
     OpLayer = 6'h05,
     OpLoop  = 6'h06,
-    OpEts   = 6'h07
+    OpEts   = 6'h07,
+    OpWin   = 6'h08   // docs/isa.md "Windows": W = w[25:13], B = w[12:0]
   } op_e;
 
   // Host write spaces (rtl/tb/rtl_backend.cpp lays the memories out, docs/verification.md).
@@ -94,7 +95,14 @@ package snpu_pkg;
   localparam int CntBusyEnc    = 19;  // encoder
   localparam int CntBusyRouter = 20;  // router
   localparam int CntBusyEts    = 21;  // ets
-  localparam int CntNum        = 22;
+  // Counters::reuse of the time_batched dataflow (docs/architecture.md, "Dataflows").
+  localparam int CntBiasReads  = 22;  // bias_reads
+  localparam int CntWregR      = 23;  // weight_reg_reads
+  localparam int CntWregW      = 24;  // weight_reg_writes
+  localparam int CntPsum       = 25;  // psum_reads = psum_writes
+  localparam int CntVregR      = 26;  // vmem_reg_reads
+  localparam int CntVregW      = 27;  // vmem_reg_writes
+  localparam int CntNum        = 28;
 
   localparam int AccBits = 48;
 

@@ -1,9 +1,18 @@
-// Spike storage. Per sample it keeps the signed input spikes of the last ENC and the spike
-// vector of every IF layer (docs/isa.md: sin[i], s[l][o]). During a layer step the router
-// delivers the layer's spikes one by one into a staging vector; the step's last cycle commits
-// it as s[l] of the sample, so a layer reads its sources' spikes of the same step and never a
-// half-written vector. Reads: the four source-segment vectors of the current sample, in the
-// cycles in which a core's scanner uses them.
+// Spike storage. Per window slot k (docs/isa.md "Windows": slot k is step t + k of the window;
+// one slot, k = 0, without windows) and sample it keeps the signed input spikes of the ENC and
+// the spike vector of every IF layer (docs/isa.md: sin[i], s[l][o]). The router delivers a
+// layer's spikes one by one straight into the vectors; every core has its own bank (the bits of
+// the neurons it owns), so the deliveries of one cycle never meet in one word, and a vector is
+// the OR of the banks. Each stored word carries the tag of the window that wrote it (the
+// controller's tag changes with CLR, SETT and LOOP): a word of an older window reads as 0, so the
+// first delivery of a window replaces the word and the later ones set their bits, and a vector
+// with no spike in this window is empty without being cleared. A layer reads only its sources,
+// the input and earlier layers, never the vectors being delivered.
+//   event order: the vectors of the current (slot, sample) for the cores' scanners; deliveries
+//     go to (slot, sample) of the step;
+//   time_batched: the union (OR) of the window's slots of the batch's samples for the
+//     scanners, registered in the batch step's first cycle; per core the (slot, sample) bits of
+//     the row its scanner found (the row's adds), and deliveries carry {slot, batch index}.
 module snpu_spike_buf #(
   parameter int MaxP   = 64,
   parameter int MaxL   = 8,
@@ -11,29 +20,44 @@ module snpu_spike_buf #(
   parameter int MaxN   = 64,
   parameter int ELanes = 4,
   parameter int NCores = 2,
+  parameter int WMax   = 8,
+  parameter int BMax   = 32,
   localparam int Sw  = (MaxIn > MaxN) ? MaxIn : MaxN,
   localparam int Pw  = $clog2(MaxP),
   localparam int Lw  = $clog2(MaxL),
   localparam int Iw  = $clog2(MaxIn),
-  localparam int Nw  = $clog2(MaxN)
+  localparam int Nw  = $clog2(MaxN),
+  localparam int Kw  = $clog2(WMax),
+  localparam int Bw  = $clog2(BMax)
 ) (
   input  logic                    clk_i,
   input  logic                    rst_ni,
-  input  logic                    clr_i,
+  input  logic [31:0]             tag_i,          // the window's tag
   input  logic [Pw-1:0]           p_i,            // current sample
-  // ENC write: inputs i0 .. i0+ELanes-1 of sample p.
+  input  logic [Kw-1:0]           k_i,            // current window slot
+  // ENC write: inputs i0 .. i0+ELanes-1 of sample p at slot k.
   input  logic                    enc_we_i,
   input  logic [15:0]             enc_i0_i,
   input  logic [ELanes-1:0]       enc_valid_i,
   input  logic [ELanes-1:0]       enc_fire_i,
   input  logic [ELanes-1:0]       enc_neg_i,
-  // Router deliveries of the current layer step, and the commit in its last cycle.
-  input  logic                    stage_clr_i,
+  // Router deliveries of the current layer step (id = {slot, batch index, neuron} in a
+  // time_batched step, the neuron otherwise).
+  input  logic [Lw-1:0]           lay_i,
   input  logic [NCores-1:0]       dlv_valid_i,
   input  logic [NCores-1:0][15:0] dlv_idx_i,
-  input  logic                    commit_i,
-  input  logic [Lw-1:0]           commit_l_i,
-  // Source vectors of sample p for the current layer's segments.
+  // time_batched: the window's steps and the batch's samples.
+  input  logic                    tb_i,
+  input  logic [15:0]             win_i,
+  input  logic [15:0]             bs_i,
+  input  logic [BMax-1:0][Pw-1:0] bl_i,
+  input  logic                    union_i,        // register the union this cycle
+  input  logic [NCores-1:0]       q_en_i,         // per core: the (slot, sample) bits of
+  input  logic [NCores-1:0][1:0]  q_seg_i,        // spike q_idx of segment q_seg
+  input  logic [NCores-1:0][15:0] q_idx_i,
+  output logic [NCores-1:0][BMax-1:0] q_mask_o,   // bit k * S + s
+  output logic [NCores-1:0][BMax-1:0] q_neg_o,
+  // Source vectors for the current layer's segments.
   input  logic                    rd_en_i,        // a core's scanner reads them this cycle
   input  logic [3:0]              src_kind_i,     // per segment: 0 input, 1 IF layer
   input  logic [3:0][Lw-1:0]      src_layer_i,
@@ -47,28 +71,35 @@ module snpu_spike_buf #(
   output logic [Sw-1:0]           neg3_o
 );
 
-  // Word arrays plus a valid bit per word: CLR is a one-cycle flash clear of the valid bits,
-  // and an invalid word reads as 0.
-  logic [MaxIn-1:0]     in_fire_q [MaxP];
-  logic [MaxIn-1:0]     in_neg_q  [MaxP];
-  logic [MaxN-1:0]      spk_q     [MaxP*MaxL];
-  logic [MaxP-1:0]      in_valid_q;
-  logic [MaxP*MaxL-1:0] spk_valid_q;
-  logic [MaxN-1:0]      stage_d, stage_q, stage_or;
+  localparam int NIn  = WMax * MaxP;         // input words: slot * MaxP + p
+  localparam int NSpk = WMax * MaxP * MaxL;  // layer words: (slot * MaxP + p) * MaxL + l
+  localparam int IAw  = $clog2(NIn);
+  localparam int SAw  = $clog2(NSpk);
 
-  function automatic logic [MaxIn-1:0] in_rd(input logic [MaxIn-1:0] w, input logic v);
-    return v ? w : '0;
+  function automatic logic [IAw-1:0] in_addr(input logic [Kw-1:0] k, input logic [Pw-1:0] p);
+    return IAw'(32'(k) * MaxP + 32'(p));
+  endfunction
+  function automatic logic [SAw-1:0] spk_addr(input logic [Kw-1:0] k, input logic [Pw-1:0] p,
+                                              input logic [Lw-1:0] l);
+    return SAw'((32'(k) * MaxP + 32'(p)) * MaxL + 32'(l));
   endfunction
 
-  // The group of ELanes encoder results merged into the sample's input word.
+  // ---------------------------------------------------------------- inputs (one bank)
+  logic [MaxIn-1:0] in_fire_q [NIn];
+  logic [MaxIn-1:0] in_neg_q  [NIn];
+  logic [31:0]      in_tag_q  [NIn];
+
+  // The group of ELanes encoder results merged into the sample's input word (formed only in
+  // the cycles that write it).
   logic [MaxIn-1:0] fire_w, neg_w;
-  // Formed only in the cycles that write it.
   always_comb begin
     fire_w = '0;
     neg_w  = '0;
+    if (enc_we_i && in_tag_q[in_addr(k_i, p_i)] == tag_i) begin
+      fire_w = in_fire_q[in_addr(k_i, p_i)];
+      neg_w  = in_neg_q[in_addr(k_i, p_i)];
+    end
     if (enc_we_i) begin
-      fire_w = in_rd(in_fire_q[p_i], in_valid_q[p_i]);
-      neg_w  = in_rd(in_neg_q[p_i], in_valid_q[p_i]);
       for (int e = 0; e < ELanes; e++) begin
         if (enc_valid_i[e] && (32'(enc_i0_i) + 32'(e)) < MaxIn) begin
           fire_w[Iw'(32'(enc_i0_i) + 32'(e))] = enc_fire_i[e];
@@ -78,61 +109,187 @@ module snpu_spike_buf #(
     end
   end
 
-  // The commit takes this cycle's deliveries too; a new step starts from an empty stage.
-  always_comb begin
-    stage_or = stage_q;
-    for (int c = 0; c < NCores; c++) begin
-      if (dlv_valid_i[c] && 32'(dlv_idx_i[c]) < MaxN) stage_or[Nw'(dlv_idx_i[c])] = 1'b1;
-    end
-    stage_d = stage_clr_i ? '0 : stage_or;
-  end
-
   always_ff @(posedge clk_i) begin
     if (enc_we_i) begin
-      in_fire_q[p_i] <= fire_w;
-      in_neg_q[p_i]  <= neg_w;
+      in_fire_q[in_addr(k_i, p_i)] <= fire_w;
+      in_neg_q[in_addr(k_i, p_i)]  <= neg_w;
+      in_tag_q[in_addr(k_i, p_i)]  <= tag_i;
     end
-    if (commit_i) begin
-      spk_q[32'(p_i) * MaxL + 32'(commit_l_i)] <= stage_or;
+  end
+
+  function automatic logic [MaxIn-1:0] in_word(input logic [Kw-1:0] k, input logic [Pw-1:0] p);
+    return in_tag_q[in_addr(k, p)] == tag_i ? in_fire_q[in_addr(k, p)] : '0;
+  endfunction
+  function automatic logic [MaxIn-1:0] in_sign(input logic [Kw-1:0] k, input logic [Pw-1:0] p);
+    return in_tag_q[in_addr(k, p)] == tag_i ? in_neg_q[in_addr(k, p)] : '0;
+  endfunction
+
+  // The (slot, sample) pairs of a time_batched batch's window, in psum-entry order u = k * S + s
+  // (formed only while the union or a query needs them).
+  logic [BMax-1:0]           wv;
+  logic [BMax-1:0][Kw-1:0]   wk;
+  logic [BMax-1:0][Pw-1:0]   wp;
+  always_comb begin
+    wv = '0;
+    wk = '0;
+    wp = '0;
+    if (union_i || q_en_i != '0) begin
+      for (int k = 0; k < WMax; k++) begin
+        for (int j = 0; j < BMax; j++) begin
+          if (32'(k) < 32'(win_i) && 32'(j) < 32'(bs_i) && 32'(k) * 32'(bs_i) + 32'(j) < BMax) begin
+            wv[Bw'(32'(k) * 32'(bs_i) + 32'(j))] = 1'b1;
+            wk[Bw'(32'(k) * 32'(bs_i) + 32'(j))] = Kw'(k);
+            wp[Bw'(32'(k) * 32'(bs_i) + 32'(j))] = bl_i[j];
+          end
+        end
+      end
+    end
+  end
+
+  // ---------------------------------------------------------------- layer vectors (a bank per core)
+  // Per bank and segment: the current (slot, sample) vector, the union of the batch's window,
+  // and for every core's query the bits of the (slot, sample)s.
+  logic [NCores-1:0][3:0][MaxN-1:0]       b_vec, b_union;
+  logic [NCores-1:0][NCores-1:0][BMax-1:0] b_q;
+
+  for (genvar c = 0; c < NCores; c++) begin : g_bank
+    logic [MaxN-1:0] spk_q [NSpk];
+    logic [31:0]     tag_q [NSpk];
+    logic [Kw-1:0]   dk;
+    logic [Pw-1:0]   dp;
+    logic [Nw-1:0]   dn;
+    logic [SAw-1:0]  da;
+    logic [3:0][MaxN-1:0]       vec_c, union_c;
+    logic [NCores-1:0][BMax-1:0] q_c;
+
+    // The delivery's vector: {slot, batch index} of a time_batched step, the step's otherwise.
+    always_comb begin
+      dk = k_i;
+      dp = p_i;
+      dn = dlv_idx_i[c][Nw-1:0];
+      if (tb_i) begin
+        dk = dlv_idx_i[c][Nw+Bw +: Kw];
+        dp = bl_i[dlv_idx_i[c][Nw +: Bw]];
+      end
+      da = spk_addr(dk, dp, lay_i);
+    end
+
+    always_ff @(posedge clk_i) begin
+      if (dlv_valid_i[c]) begin
+        if (tag_q[da] == tag_i) begin
+          spk_q[da][dn] <= 1'b1;
+        end else begin  // the window's first spike of the vector: an older word is replaced
+          spk_q[da] <= MaxN'(1) << dn;
+          tag_q[da] <= tag_i;
+        end
+      end
+    end
+
+    // The bank's words of this window (older words read as 0), in the cycles that use them.
+    // One block per reader, so that none depends on another's enable (the scanners' rd_en_i
+    // comes back from the cores).
+    always_comb begin
+      vec_c = '0;
+      for (int s = 0; s < 4; s++) begin
+        if (rd_en_i && !tb_i && src_kind_i[s] && tag_q[spk_addr(k_i, p_i, src_layer_i[s])] == tag_i)
+          vec_c[s] = spk_q[spk_addr(k_i, p_i, src_layer_i[s])];
+      end
+    end
+    always_comb begin
+      union_c = '0;
+      for (int s = 0; s < 4; s++) begin
+        for (int u = 0; u < BMax; u++) begin
+          if (union_i && src_kind_i[s] && wv[u] && tag_q[spk_addr(wk[u], wp[u], src_layer_i[s])] == tag_i)
+            union_c[s] = union_c[s] | spk_q[spk_addr(wk[u], wp[u], src_layer_i[s])];
+        end
+      end
+    end
+    always_comb begin
+      q_c = '0;
+      for (int r = 0; r < NCores; r++) begin
+        for (int u = 0; u < BMax; u++) begin
+          if (q_en_i[r] && src_kind_i[q_seg_i[r]] && wv[u] &&
+              tag_q[spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]])] == tag_i)
+            q_c[r][u] = spk_q[spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]])][Nw'(q_idx_i[r])];
+        end
+      end
+    end
+
+    assign b_vec[c]   = vec_c;
+    assign b_union[c] = union_c;
+    assign b_q[c]     = q_c;
+  end
+
+  // ---------------------------------------------------------------- reads
+  logic [3:0][Sw-1:0] union_q, union_in;
+  logic [Sw-1:0]      vec [4];
+  logic [Sw-1:0]      neg [4];
+
+  // The union of the inputs and of the banks' layer vectors over the batch's window.
+  always_comb begin
+    union_in = '0;
+    if (union_i) begin
+      for (int s = 0; s < 4; s++) begin
+        if (src_kind_i[s]) begin
+          for (int c = 0; c < NCores; c++) union_in[s] = union_in[s] | Sw'(b_union[c][s]);
+        end else begin
+          for (int u = 0; u < BMax; u++) begin
+            if (wv[u]) union_in[s] = union_in[s] | Sw'(in_word(wk[u], wp[u]));
+          end
+        end
+      end
     end
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
     if (!rst_ni) begin
-      in_valid_q  <= '0;
-      spk_valid_q <= '0;
-      stage_q     <= '0;
-    end else begin
-      stage_q <= stage_d;
-      if (clr_i) begin
-        in_valid_q  <= '0;
-        spk_valid_q <= '0;
-      end else begin
-        if (enc_we_i) in_valid_q[p_i] <= 1'b1;
-        if (commit_i) spk_valid_q[32'(p_i) * MaxL + 32'(commit_l_i)] <= 1'b1;
-      end
+      union_q <= '0;
+    end else if (union_i) begin
+      union_q <= union_in;
     end
   end
 
   // Read only in the cycles in which a core's scanner uses them (rd_en_i); 0 otherwise.
-  logic [Sw-1:0] vec [4];
-  logic [Sw-1:0] neg [4];
   always_comb begin
     for (int s = 0; s < 4; s++) begin
       vec[s] = '0;
       neg[s] = '0;
       if (!rd_en_i) begin
         // no reader this cycle
+      end else if (tb_i) begin
+        vec[s] = union_q[s];
       end else if (src_kind_i[s]) begin
-        if (spk_valid_q[32'(p_i) * MaxL + 32'(src_layer_i[s])]) begin
-          vec[s] = Sw'(spk_q[32'(p_i) * MaxL + 32'(src_layer_i[s])]);
-        end
+        for (int c = 0; c < NCores; c++) vec[s] = vec[s] | Sw'(b_vec[c][s]);
       end else begin
-        vec[s] = Sw'(in_rd(in_fire_q[p_i], in_valid_q[p_i]));
-        neg[s] = Sw'(in_rd(in_neg_q[p_i], in_valid_q[p_i]));
+        vec[s] = Sw'(in_word(k_i, p_i));
+        neg[s] = Sw'(in_sign(k_i, p_i));
       end
     end
   end
+
+  // The (slot, sample) bits of each core's row, and their signs (inputs only).
+  always_comb begin
+    logic [MaxIn-1:0] w_f, w_n;
+    w_f = '0;
+    w_n = '0;
+    q_mask_o = '0;
+    q_neg_o  = '0;
+    for (int r = 0; r < NCores; r++) begin
+      if (q_en_i[r]) begin
+        if (src_kind_i[q_seg_i[r]]) begin
+          for (int c = 0; c < NCores; c++) q_mask_o[r] = q_mask_o[r] | b_q[c][r];
+        end else begin
+          for (int u = 0; u < BMax; u++) begin
+            w_f = in_word(wk[u], wp[u]);
+            w_n = in_sign(wk[u], wp[u]);
+            q_mask_o[r][u] = wv[u] && w_f[Iw'(q_idx_i[r])];
+            q_neg_o[r][u]  = wv[u] && w_n[Iw'(q_idx_i[r])];
+          end
+        end
+      end
+    end
+  end
+
   assign vec0_o = vec[0];
   assign vec1_o = vec[1];
   assign vec2_o = vec[2];

@@ -19,7 +19,9 @@ module snpu_top #(
   parameter int MaxCode = 256,
   parameter int WDepth  = 16384,
   parameter int BDepth  = 256,
-  parameter int VDepth  = 16384
+  parameter int VDepth  = 16384,
+  parameter int WMax    = 8,
+  parameter int BMax    = 32
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -49,10 +51,20 @@ module snpu_top #(
   logic [ELanes-1:0][31:0]  enc_rate, enc_acc_rd, enc_acc_wr;
   logic [ELanes-1:0]        enc_fire, enc_neg;
   // Spike buffer.
-  logic                     sb_clr, sb_enc_we, sb_stage_clr, sb_commit;
+  logic                     sb_enc_we, sb_union;
+  logic [31:0]              sb_tag;
   logic [Pw-1:0]            sb_p;
+  logic [$clog2(WMax)-1:0]  sb_k;
   logic [ELanes-1:0]        sb_enc_valid;
-  logic [Lw-1:0]            sb_commit_l;
+  logic [Lw-1:0]            sb_lay;
+  // Windows.
+  logic                     tb;
+  logic [15:0]              win, bs;
+  logic [BMax-1:0][Pw-1:0]  bl;
+  logic [NCores-1:0]        q_en;
+  logic [NCores-1:0][1:0]   q_seg;
+  logic [NCores-1:0][15:0]  q_idx;
+  logic [NCores-1:0][BMax-1:0] q_mask, q_neg;
   logic [3:0]               sb_src_kind;
   logic [3:0][Lw-1:0]       sb_src_layer;
   logic [Sw-1:0]            vec0, vec1, vec2, vec3, neg0, neg1, neg2, neg3;
@@ -81,6 +93,7 @@ module snpu_top #(
   logic [3:0][15:0]         core_src_begin, core_src_n, core_src_row;
   logic [NCores-1:0]        core_busy, core_last, core_add0, core_pop, core_scan;
   logic [NCores-1:0][15:0]  core_n_wb, core_n_sat, core_n_fire, core_st_wf, core_st_bank;
+  logic [NCores-1:0][15:0]  core_n_ld, core_n_tbwb, core_n_breg, core_n_wrow, core_n_add, core_n_upd;
   logic [NCores-1:0][15:0]  core_st_fifo, core_st_drain, core_fired, core_head;
   logic [NCores*NEts*48-1:0] core_ets_state;   // core c, port e (the lane ets_lane)
   logic [NCores*48-1:0]      core_host_state;  // core c (the lane of host_raddr_i)
@@ -91,7 +104,7 @@ module snpu_top #(
 
   snpu_ctrl #(
     .NCores (NCores), .ELanes (ELanes), .NEts (NEts), .MaxP (MaxP), .MaxL (MaxL),
-    .MaxIn (MaxIn), .MaxCode (MaxCode), .VDepth (VDepth)
+    .MaxIn (MaxIn), .MaxCode (MaxCode), .VDepth (VDepth), .WMax (WMax), .BMax (BMax)
   ) u_ctrl (
     .clk_i            (clk_i),
     .rst_ni           (rst_ni),
@@ -114,13 +127,17 @@ module snpu_top #(
     .enc_acc_o        (enc_acc_rd),
     .enc_fire_i       (enc_fire),
     .enc_acc_i        (enc_acc_wr),
-    .sb_clr_o         (sb_clr),
+    .sb_tag_o         (sb_tag),
     .sb_p_o           (sb_p),
+    .sb_k_o           (sb_k),
     .sb_enc_we_o      (sb_enc_we),
     .sb_enc_valid_o   (sb_enc_valid),
-    .sb_stage_clr_o   (sb_stage_clr),
-    .sb_commit_o      (sb_commit),
-    .sb_commit_l_o    (sb_commit_l),
+    .sb_lay_o         (sb_lay),
+    .sb_union_o       (sb_union),
+    .tb_o             (tb),
+    .win_o            (win),
+    .bs_o             (bs),
+    .bl_o             (bl),
     .sb_src_kind_o    (sb_src_kind),
     .sb_src_layer_o   (sb_src_layer),
     .core_clr_o       (core_clr),
@@ -151,6 +168,12 @@ module snpu_top #(
     .core_last_i      (core_last),
     .core_add0_i      (core_add0),
     .core_n_wb_i      (core_n_wb),
+    .core_n_ld_i      (core_n_ld),
+    .core_n_tbwb_i    (core_n_tbwb),
+    .core_n_breg_i    (core_n_breg),
+    .core_n_wrow_i    (core_n_wrow),
+    .core_n_add_i     (core_n_add),
+    .core_n_upd_i     (core_n_upd),
     .core_n_sat_i     (core_n_sat),
     .core_n_fire_i    (core_n_fire),
     .core_st_wf_i     (core_st_wf),
@@ -185,22 +208,31 @@ module snpu_top #(
 
   snpu_spike_buf #(
     .MaxP (MaxP), .MaxL (MaxL), .MaxIn (MaxIn), .MaxN (MaxN), .ELanes (ELanes),
-    .NCores (NCores)
+    .NCores (NCores), .WMax (WMax), .BMax (BMax)
   ) u_spike_buf (
     .clk_i        (clk_i),
     .rst_ni       (rst_ni),
-    .clr_i        (sb_clr),
+    .tag_i        (sb_tag),
     .p_i          (sb_p),
+    .k_i          (sb_k),
     .enc_we_i     (sb_enc_we),
     .enc_i0_i     (enc_i0),
     .enc_valid_i  (sb_enc_valid),
     .enc_fire_i   (enc_fire),
     .enc_neg_i    (enc_neg),
-    .stage_clr_i  (sb_stage_clr),
+    .lay_i        (sb_lay),
     .dlv_valid_i  (dlv_valid),
     .dlv_idx_i    (dlv_idx),
-    .commit_i     (sb_commit),
-    .commit_l_i   (sb_commit_l),
+    .tb_i         (tb),
+    .win_i        (win),
+    .bs_i         (bs),
+    .bl_i         (bl),
+    .union_i      (sb_union),
+    .q_en_i       (q_en),
+    .q_seg_i      (q_seg),
+    .q_idx_i      (q_idx),
+    .q_mask_o     (q_mask),
+    .q_neg_o      (q_neg),
     .rd_en_i      (core_scan != '0),
     .src_kind_i   (sb_src_kind),
     .src_layer_i  (sb_src_layer),
@@ -254,7 +286,7 @@ module snpu_top #(
                        (host_sel_i == SpWeight || host_sel_i == SpBias || host_sel_i == SpState);
     snpu_core #(
       .NLanes (NLanes), .MaxD (MaxD), .Sw (Sw), .NEts (NEts), .WDepth (WDepth),
-      .BDepth (BDepth), .VDepth (VDepth)
+      .BDepth (BDepth), .VDepth (VDepth), .MaxP (MaxP), .MaxN (MaxN), .WMax (WMax), .BMax (BMax)
     ) u_core (
       .clk_i             (clk_i),
       .rst_ni            (rst_ni),
@@ -276,6 +308,15 @@ module snpu_top #(
       .vports_i          (core_vports),
       .link_busy_i       (link_busy[c]),
       .depth_i           (core_depth),
+      .tb_i              (tb),
+      .win_i             (win),
+      .bs_i              (bs),
+      .bl_i              (bl),
+      .q_en_o            (q_en[c]),
+      .q_seg_o           (q_seg[c]),
+      .q_idx_o           (q_idx[c]),
+      .q_mask_i          (q_mask[c]),
+      .q_neg_i           (q_neg[c]),
       .n_src_i           (core_n_src),
       .src_begin_i       (core_src_begin),
       .src_n_i           (core_src_n),
@@ -295,6 +336,12 @@ module snpu_top #(
       .n_wb_o            (core_n_wb[c]),
       .n_sat_o           (core_n_sat[c]),
       .n_fire_o          (core_n_fire[c]),
+      .n_ld_o            (core_n_ld[c]),
+      .n_tbwb_o          (core_n_tbwb[c]),
+      .n_breg_o          (core_n_breg[c]),
+      .n_wrow_o          (core_n_wrow[c]),
+      .n_add_o           (core_n_add[c]),
+      .n_upd_o           (core_n_upd[c]),
       .st_wf_o           (core_st_wf[c]),
       .st_bank_o         (core_st_bank[c]),
       .st_fifo_o         (core_st_fifo[c]),

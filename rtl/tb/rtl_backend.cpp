@@ -39,7 +39,7 @@ enum : uint32_t {
 enum : uint32_t {
   CntCycles = 0, CntSteps, CntInSpikes, CntSpikes, CntAc, CntBias, CntSat, CntEtsStop, CntEtsCont, CntWReads,
   CntVReads, CntVWrites, CntRng, CntStWf, CntStBank, CntStFifo, CntStDrain, CntStEts, CntBusyCtrl, CntBusyEnc,
-  CntBusyRouter, CntBusyEts, CntNum
+  CntBusyRouter, CntBusyEts, CntBiasReads, CntWregR, CntWregW, CntPsum, CntVregR, CntVregW, CntNum
 };
 
 uint64_t ceil_div(uint64_t a, uint64_t b) { return (a + b - 1) / b; }
@@ -85,7 +85,7 @@ ArchRegs arch_regs(const arch::ArchSpec& a) {
 RtlLimits rtl_limits() {
   using namespace params;
   return {kArch,    kNCores,   kNLanes, kELanes, kNEts,  kMaxD,   kMaxLinks, kMaxP,
-          kMaxL,    kMaxIn,    kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage};
+          kMaxL,    kMaxIn,    kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage, kWMax, kBMax};
 }
 
 struct RtlBackend::Impl {
@@ -184,6 +184,19 @@ struct RtlBackend::Impl {
       for (size_t l = 0; l < n.layers.size(); ++l) {
         nneed("layer n_out", n.layers[l].n_out, static_cast<uint64_t>(L.max_width));
         nneed("layer thr_exp", n.layers[l].thr_exp, 63);
+      }
+      // Windows (docs/architecture.md, "time_batched in RTL"): W slots of the spike buffer; a
+      // time_batched batch of S <= min(B, packet.samples) samples keeps W·S psums and S
+      // membranes per lane.
+      for (size_t i = 0; i < n.code.size(); ++i) {
+        const isa::Instr& in = n.code[i];
+        if (in.op != isa::Op::WIN) continue;
+        nneed(fmt::format("WIN window (code word {})", i).c_str(), in.a, static_cast<uint64_t>(L.max_window));
+        const uint64_t S = std::min<uint64_t>(in.b, arch.packet.samples);
+        nneed(fmt::format("WIN batch min(B, packet.samples) (code word {})", i).c_str(), S,
+              static_cast<uint64_t>(L.max_batch));
+        nneed(fmt::format("WIN window x min(B, packet.samples) (code word {})", i).c_str(), uint64_t{in.a} * S,
+              static_cast<uint64_t>(L.max_batch));
       }
       if (n.consts.weight_bits > arch.weight_bits || n.consts.vmem_bits > arch.vmem_bits)
         fail("rtl: net {}: program needs weight_bits {} / vmem_bits {}, arch {} has {} / {}", k, n.consts.weight_bits,
@@ -371,11 +384,15 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
   m.arch = a;
   m.opt = std::move(o);
   isa::validate_program(m.prog, "rtl");
-  // The RTL implements the event loop order only (docs/verification.md, "Dataflows").
+  // Windows run in the event loop order; the time_batched sequencer is not enabled yet
+  // (docs/verification.md, "Dataflows").
   for (size_t k = 0; k < m.prog.nets.size(); ++k)
-    if (isa::uses_windows(m.prog.nets[k].code))
-      fail("rtl: net {}: the program uses the time_batched dataflow (WIN / LAYER tb), the RTL runs only the event "
-           "dataflow (compile for an event arch spec, or use --backend systemc)", k);
+    for (size_t i = 0; i < m.prog.nets[k].code.size(); ++i) {
+      const isa::Instr& in = m.prog.nets[k].code[i];
+      if (in.op == isa::Op::LAYER && in.b == static_cast<uint32_t>(isa::LoopOrder::TIME_BATCHED))
+        fail("rtl: net {}: code word {} runs layer {} in the time_batched loop order, the RTL runs windows only in "
+             "the event order (use --backend systemc)", k, i, in.a);
+    }
   if (m.opt.check_arch_hash && m.prog.arch_hash != arch::arch_hash(m.arch))
     fail("rtl: program was compiled for arch hash {:#018x}, but arch {} has hash {:#018x}", m.prog.arch_hash,
          m.arch.name, arch::arch_hash(m.arch));

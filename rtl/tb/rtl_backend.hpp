@@ -28,6 +28,9 @@ struct RtlLimits {
   int max_samples, max_layers, max_inputs, max_width, max_code;
   int weight_depth, bias_depth, vmem_depth;  // words per lane bank
   bool coverage;
+  int max_window;  // spike-buffer slots: the largest WIN window
+  int max_batch;   // entries of the lane psum and membrane files: W · min(B, packet) and S bound
+
 };
 RtlLimits rtl_limits();
 

@@ -56,7 +56,7 @@ void cmp(std::string& out, const char* what, uint64_t a, uint64_t b) {
 
 }  // namespace
 
-std::string diff_functional_counters(const sim::Counters& g, const sim::Counters& o) {
+std::string diff_functional_counters(const sim::Counters& g, const sim::Counters& o, bool per_packet) {
   std::string d;
   cmp(d, "samples", g.samples, o.samples);
   cmp(d, "sample_steps", g.sample_steps, o.sample_steps);
@@ -67,9 +67,19 @@ std::string diff_functional_counters(const sim::Counters& g, const sim::Counters
   cmp(d, "saturations", g.saturations, o.saturations);
   cmp(d, "ets_stopped", g.ets_stopped, o.ets_stopped);
   cmp(d, "ets_continued", g.ets_continued, o.ets_continued);
-  cmp(d, "weight_reads", g.weight_reads, o.weight_reads);
-  cmp(d, "vmem_reads", g.vmem_reads, o.vmem_reads);
-  cmp(d, "vmem_writes", g.vmem_writes, o.vmem_writes);
+  if (per_packet) {
+    cmp(d, "weight_reads", g.weight_reads, o.weight_reads);
+    cmp(d, "vmem_reads", g.vmem_reads, o.vmem_reads);
+    cmp(d, "vmem_writes", g.vmem_writes, o.vmem_writes);
+    if (g.reuse != o.reuse) {
+      d += " reuse:";
+      for (const auto& [k, v] : g.reuse) {
+        const auto it = o.reuse.find(k);
+        cmp(d, k.c_str(), v, it == o.reuse.end() ? ~uint64_t{0} : it->second);
+      }
+      if (g.reuse.size() != o.reuse.size()) d += " reuse keys differ;";
+    }
+  }
   cmp(d, "rng_calls", g.rng_calls, o.rng_calls);
   if (g.spikes_per_layer != o.spikes_per_layer) d += " spikes_per_layer differ;";
   if (g.ac_per_layer != o.ac_per_layer) d += " ac_per_layer differ;";
@@ -110,7 +120,11 @@ void compare_backends(const isa::Program& prog, const arch::ArchSpec& a, const s
     }
   if (gr.t_actual != rr.t_actual) res.mismatches.push_back("t_act differs");
   if (gr.values != rr.values) res.mismatches.push_back("decoded values differ");
-  const std::string fc = diff_functional_counters(gr.counters, rr.counters);
+  // The reuse counts of a time_batched program are per hardware packet; golden takes the batch
+  // as one packet (docs/architecture.md, "Dataflows").
+  const bool tb = !gr.counters.reuse.empty() || !rr.counters.reuse.empty();
+  const bool one_packet = fb.n_samples() <= static_cast<int>(a.packet.samples);
+  const std::string fc = diff_functional_counters(gr.counters, rr.counters, !tb || one_packet);
   if (!fc.empty()) res.mismatches.push_back("counters (golden vs rtl):" + fc);
 
   if (with_systemc) {
@@ -122,21 +136,46 @@ void compare_backends(const isa::Program& prog, const arch::ArchSpec& a, const s
     if (sr.raw != gr.raw) res.mismatches.push_back("systemc raw differs from golden");
     if (sr.t_actual != gr.t_actual) res.mismatches.push_back("systemc t_act differs from golden");
     if (sr.values != gr.values) res.mismatches.push_back("systemc decoded values differ from golden");
-    const std::string sfc = diff_functional_counters(gr.counters, sr.counters);
+    const std::string sfc = diff_functional_counters(gr.counters, sr.counters, !tb || one_packet);
     if (!sfc.empty()) res.mismatches.push_back("counters (golden vs systemc):" + sfc);
+    const std::string rfc = diff_functional_counters(sr.counters, rr.counters);
+    if (!rfc.empty()) res.mismatches.push_back("counters (systemc vs rtl):" + rfc);
     const std::string tc = diff_timing_counters(sr.counters, rr.counters);
     if (!tc.empty()) res.mismatches.push_back("timing (systemc vs rtl):" + tc);
   }
 }
 
-CaseResult run_case(uint64_t seed, bool with_systemc) {
+namespace {
+
+CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool event_only) {
   CaseResult res;
   res.seed = seed;
   std::mt19937_64 g(seed ^ 0xA5A5A5A5u);
   isa::RandomProgramOptions po;
   po.max_width = 40;
   po.max_T = 10;
-  const isa::Program prog = isa::random_program(seed, po);
+  isa::Program prog = isa::random_program(seed, po);
+  if (windowed) {
+    std::mt19937_64 gs(seed * 0x2545F4914F6CDD1Dull);
+    isa::LoopSchedule s = isa::random_schedule(gs, prog, 5, 4);
+    const size_t L = prog.nets[0].layers.size();
+    if (event_only) {
+      for (const auto& n : prog.nets)
+        if (n.layers.size() != L) {  // one schedule names one order per layer for every net
+          res.windowed = "skipped (nets of different depths)";
+          return res;
+        }
+      s.order.assign(L, isa::LoopOrder::EVENT);
+    }
+    std::string orders;
+    for (size_t l = 0; l < L; ++l) {
+      const bool t = s.order.empty() || s.order[l] == isa::LoopOrder::TIME_BATCHED;
+      res.time_batched |= t;
+      orders += t ? 't' : 'e';
+    }
+    res.windowed = fmt::format("W={} B={} orders={}", s.window, s.batch, orders);
+    prog = isa::reschedule(prog, s);
+  }
   const arch::ArchSpec a = random_arch(seed);
   res.arch = summary(a);
   const int net = static_cast<int>(g() % prog.nets.size());
@@ -148,5 +187,11 @@ CaseResult run_case(uint64_t seed, bool with_systemc) {
   compare_backends(prog, a, fb, with_systemc, res);
   return res;
 }
+
+}  // namespace
+
+CaseResult run_case(uint64_t seed, bool with_systemc) { return run_scheduled(seed, with_systemc, false, false); }
+
+CaseResult run_windowed_case(uint64_t seed, bool event_only) { return run_scheduled(seed, true, true, event_only); }
 
 }  // namespace spikenerf::test

@@ -21,19 +21,29 @@ struct CaseResult {
   std::string arch;              // one-line summary of the config
   size_t samples = 0;
   uint64_t rtl_cycles = 0, systemc_cycles = 0;
+  std::string windowed;          // run_windowed_case: "W=.. B=.. orders=.."
+  bool time_batched = false;     // the schedule has a time_batched layer
   std::vector<std::string> mismatches;  // empty: bit-identical to golden, cycles as systemc
 };
 
 // Runs `fb` on golden, rtl (and systemc) for `prog` on `a`; appends every difference to
-// res.mismatches and sets res.rtl_cycles / systemc_cycles.
+// res.mismatches and sets res.rtl_cycles / systemc_cycles. A time_batched program's reuse
+// counts are per hardware packet (docs/architecture.md, "Dataflows"): against golden only when
+// the batch is one packet, against systemc always.
 void compare_backends(const isa::Program& prog, const arch::ArchSpec& a, const sim::FixedBatch& fb, bool with_systemc,
                       CaseResult& res);
 
 // Deterministic in `seed`. with_systemc = false compares against golden only.
 CaseResult run_case(uint64_t seed, bool with_systemc = true);
+// The same case with the program rescheduled for a random window, batch and per-layer loop
+// orders (isa::random_schedule, as SystemcProperty.TimeBatchedBitIdenticalToGoldenBothModes
+// draws them); event_only keeps every layer in the event order. res.windowed tells how.
+CaseResult run_windowed_case(uint64_t seed, bool event_only = false);
 
 // The fields of two Counters that both must have (all but cycles/stalls/busy); "" if equal.
-std::string diff_functional_counters(const sim::Counters& golden, const sim::Counters& other);
+// per_packet = false leaves out the counts that depend on the packet split of a time_batched
+// run (weight_reads, vmem_reads/writes, reuse).
+std::string diff_functional_counters(const sim::Counters& golden, const sim::Counters& other, bool per_packet = true);
 // cycles, stalls by cause and busy by unit; "" if equal.
 std::string diff_timing_counters(const sim::Counters& systemc, const sim::Counters& rtl);
 

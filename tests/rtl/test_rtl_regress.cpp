@@ -50,6 +50,38 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
   EXPECT_EQ(failed, 0u);
 }
 
+// Issue 14 (docs/architecture.md, "time_batched in RTL"): the regression's random programs
+// rescheduled with random windows W, batches B and per-layer loop orders (the schedules of
+// SystemcProperty.TimeBatchedBitIdenticalToGoldenBothModes). rtl = golden in outputs and
+// counters (the per-packet reuse counts when the batch is one packet), rtl = systemc in every
+// counter, cycles, stalls and busy cycles. `event_only`: every layer in the event order.
+void windowed_regression(bool event_only, uint64_t want) {
+  uint64_t cases = 0, failed = 0, tb = 0, seed = 1;
+  for (; cases < want; ++seed) {
+    const CaseResult r = run_windowed_case(seed, event_only);
+    if (r.samples == 0) continue;  // skipped
+    ++cases;
+    tb += r.time_batched;
+    if (!r.mismatches.empty()) {
+      ++failed;
+      std::string all;
+      for (const auto& m : r.mismatches) all += "\n  " + m;
+      ADD_FAILURE() << "seed " << seed << " (" << r.windowed << ", " << r.arch << ", " << r.samples
+                    << " samples):" << all;
+    }
+  }
+  std::printf("windowed rtl regression: %llu cases (seeds 1..%llu), %llu with time_batched layers, %llu mismatching\n",
+              static_cast<unsigned long long>(cases), static_cast<unsigned long long>(seed - 1),
+              static_cast<unsigned long long>(tb), static_cast<unsigned long long>(failed));
+  EXPECT_EQ(failed, 0u);
+  if (!event_only) {
+    EXPECT_GE(tb, want / 2);
+  }
+}
+
+TEST(RtlRegress, EventOrderWindowsMatchGoldenAndSystemc) { windowed_regression(true, 50); }
+
+
 // Issue 13, --input-layer direct: a small NeRF converted with the host-side first layer, compiled
 // for random arch configs, run on NeRF-like inputs: golden, systemc and rtl agree bit for bit
 // (outputs, t_act, action counters; rtl cycles = systemc's), and the direct layer's inputs spike.

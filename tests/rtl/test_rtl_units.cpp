@@ -11,6 +11,7 @@
 #include "tests/rtl/rtl_cases.hpp"
 #include "sim/systemc/systemc_backend.hpp"
 #include "tests/sim_golden/tiny_programs.hpp"
+#include "tests/sim_systemc/hand_program.hpp"
 #include "workloads/io/error.hpp"
 
 #include <gtest/gtest.h>
@@ -319,22 +320,47 @@ TEST(RtlMachine, ThresholdExactlyAndHandCountedCycles) {
   EXPECT_EQ(rr.raw[0], 1);  // σ = acc of OUT neuron 0 = one spike × weight 1
 }
 
-// Issue 14: the RTL runs the event dataflow only; a time_batched program is refused with one
-// line (docs/verification.md, "Dataflows").
+// Issue 14: windows run in the event loop order; a time_batched layer is refused with one line
+// (docs/verification.md, "Dataflows").
 TEST(RtlMachine, RefusesTimeBatchedPrograms) {
   isa::LoopSchedule s;
   s.window = 2;
   s.batch = 2;
-  const isa::Program p = isa::reschedule(isa::random_program(3), s);
+  isa::RandomProgramOptions one;
+  one.nets = 1;
+  const isa::Program p = isa::reschedule(isa::random_program(3, one), s);
   try {
     rtl::RtlBackend r(p, small_arch(), no_hash());
     ADD_FAILURE() << "a time_batched program was accepted";
   } catch (const Error& e) {
     const std::string m = e.what();
-    EXPECT_NE(m.find("the RTL runs only the event dataflow"), std::string::npos) << m;
+    EXPECT_NE(m.find("the RTL runs windows only in the event order"), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
   }
-  EXPECT_NO_THROW(rtl::RtlBackend(isa::random_program(3), small_arch(), no_hash()));
+  s.order.assign(p.nets[0].layers.size(), isa::LoopOrder::EVENT);  // one network
+  EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(p, s), small_arch(), no_hash()));
+}
+
+// A window larger than the verilated model's spike-buffer slots is refused with one line.
+TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
+  isa::LoopSchedule s;
+  s.window = static_cast<uint32_t>(rtl::rtl_limits().max_window) + 1;
+  s.batch = 1;
+  isa::RandomProgramOptions one;
+  one.nets = 1;
+  const isa::Program ev = isa::random_program(3, one);
+  s.order.assign(ev.nets[0].layers.size(), isa::LoopOrder::EVENT);
+  const isa::Program p = isa::reschedule(ev, s);
+  try {
+    rtl::RtlBackend r(p, small_arch(), no_hash());
+    ADD_FAILURE() << "a window of " << s.window << " steps was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("WIN window"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  s.window = static_cast<uint32_t>(rtl::rtl_limits().max_window);
+  EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(ev, s), small_arch(), no_hash()));
 }
 
 TEST(RtlMachine, SeveralWidthsSaturationAndEtsCutInOneLsb) {
