@@ -717,6 +717,18 @@ module snpu_core #(
     .xrdata_o (p_xr_unused)
   );
 
+  // The time_batched add: psum[u] +/- the lane's weight (no multiplier, as the AC lane),
+  // formed only in an add cycle.
+  always_comb begin
+    p_new = '0;
+    if (tb_add) begin
+      for (int n = 0; n < NLanes; n++) begin
+        p_new[n*32 +: 32] = tb_neg ? p_row[n*32 +: 32] - 32'($signed(w_row[n*16 +: 16]))
+                                   : p_row[n*32 +: 32] + 32'($signed(w_row[n*16 +: 16]));
+      end
+    end
+  end
+
   // The lanes: an AC lane and the neuron update (evaluated only in the write-back, or in a
   // time_batched update from the lane files).
   for (genvar n = 0; n < NLanes; n++) begin : g_lane
@@ -732,10 +744,6 @@ module snpu_core #(
       .weight_i (w_row[n*16 +: 16]),
       .psum_o   (psum)
     );
-
-    // The time_batched add: psum[u] +/- the lane's weight (no multiplier, as the AC lane).
-    assign p_new[n*32 +: 32] = tb_neg ? p_row[n*32 +: 32] - 32'($signed(w_row[n*16 +: 16]))
-                                      : p_row[n*32 +: 32] + 32'($signed(w_row[n*16 +: 16]));
 
     snpu_neuron u_neuron (
       .en_i        (wb || tb_upd),

@@ -43,6 +43,7 @@ module snpu_spike_buf #(
   input  logic [ELanes-1:0]       enc_neg_i,
   // Router deliveries of the current layer step (id = {slot, batch index, neuron} in a
   // time_batched step, the neuron otherwise).
+  input  logic                    step_i,         // a layer step starts (its sources change)
   input  logic [Lw-1:0]           lay_i,
   input  logic [NCores-1:0]       dlv_valid_i,
   input  logic [NCores-1:0][15:0] dlv_idx_i,
@@ -147,22 +148,16 @@ module snpu_spike_buf #(
   end
 
   // ---------------------------------------------------------------- layer vectors (a bank per core)
-  // Per bank and segment: the current (slot, sample) vector, the union of the batch's window,
-  // and for every core's query the bits of the (slot, sample)s.
-  logic [NCores-1:0][3:0][MaxN-1:0]       b_vec, b_union;
-  logic [NCores-1:0][NCores-1:0][BMax-1:0] b_q;
+  logic [MaxN-1:0] spk_q [NCores][NSpk];
+  logic [31:0]     tag_q [NCores][NSpk];
 
+  // Bank c takes core c's delivery: {slot, batch index} of a time_batched step, the step's
+  // (slot, sample) otherwise.
   for (genvar c = 0; c < NCores; c++) begin : g_bank
-    logic [MaxN-1:0] spk_q [NSpk];
-    logic [31:0]     tag_q [NSpk];
-    logic [Kw-1:0]   dk;
-    logic [Pw-1:0]   dp;
-    logic [Nw-1:0]   dn;
-    logic [SAw-1:0]  da;
-    logic [3:0][MaxN-1:0]       vec_c, union_c;
-    logic [NCores-1:0][BMax-1:0] q_c;
-
-    // The delivery's vector: {slot, batch index} of a time_batched step, the step's otherwise.
+    logic [Kw-1:0]  dk;
+    logic [Pw-1:0]  dp;
+    logic [Nw-1:0]  dn;
+    logic [SAw-1:0] da;
     always_comb begin
       dk = k_i;
       dp = p_i;
@@ -176,49 +171,25 @@ module snpu_spike_buf #(
 
     always_ff @(posedge clk_i) begin
       if (dlv_valid_i[c]) begin
-        if (tag_q[da] == tag_i) begin
-          spk_q[da][dn] <= 1'b1;
+        if (tag_q[c][da] == tag_i) begin
+          spk_q[c][da][dn] <= 1'b1;
         end else begin  // the window's first spike of the vector: an older word is replaced
-          spk_q[da] <= MaxN'(1) << dn;
-          tag_q[da] <= tag_i;
+          spk_q[c][da] <= MaxN'(1) << dn;
+          tag_q[c][da] <= tag_i;
         end
       end
     end
-
-    // The bank's words of this window (older words read as 0), in the cycles that use them.
-    // One block per reader, so that none depends on another's enable (the scanners' rd_en_i
-    // comes back from the cores).
-    always_comb begin
-      vec_c = '0;
-      for (int s = 0; s < 4; s++) begin
-        if (rd_en_i && !tb_i && src_kind_i[s] && tag_q[spk_addr(k_i, p_i, src_layer_i[s])] == tag_i)
-          vec_c[s] = spk_q[spk_addr(k_i, p_i, src_layer_i[s])];
-      end
-    end
-    always_comb begin
-      union_c = '0;
-      for (int s = 0; s < 4; s++) begin
-        for (int u = 0; u < BMax; u++) begin
-          if (union_i && src_kind_i[s] && wv[u] && tag_q[spk_addr(wk[u], wp[u], src_layer_i[s])] == tag_i)
-            union_c[s] = union_c[s] | spk_q[spk_addr(wk[u], wp[u], src_layer_i[s])];
-        end
-      end
-    end
-    always_comb begin
-      q_c = '0;
-      for (int r = 0; r < NCores; r++) begin
-        for (int u = 0; u < BMax; u++) begin
-          if (q_en_i[r] && src_kind_i[q_seg_i[r]] && wv[u] &&
-              tag_q[spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]])] == tag_i)
-            q_c[r][u] = spk_q[spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]])][Nw'(q_idx_i[r])];
-        end
-      end
-    end
-
-    assign b_vec[c]   = vec_c;
-    assign b_union[c] = union_c;
-    assign b_q[c]     = q_c;
   end
+
+  // A layer vector of this window: the OR of the banks' words (older words read as 0).
+  function automatic logic [MaxN-1:0] spk_word(input logic [SAw-1:0] a);
+    logic [MaxN-1:0] w;
+    w = '0;
+    for (int c = 0; c < NCores; c++) begin
+      if (tag_q[c][a] == tag_i) w = w | spk_q[c][a];
+    end
+    return w;
+  endfunction
 
   // ---------------------------------------------------------------- reads
   logic [3:0][Sw-1:0] union_q, union_in;
@@ -231,7 +202,9 @@ module snpu_spike_buf #(
     if (union_i) begin
       for (int s = 0; s < 4; s++) begin
         if (src_kind_i[s]) begin
-          for (int c = 0; c < NCores; c++) union_in[s] = union_in[s] | Sw'(b_union[c][s]);
+          for (int u = 0; u < BMax; u++) begin
+            if (wv[u]) union_in[s] = union_in[s] | Sw'(spk_word(spk_addr(wk[u], wp[u], src_layer_i[s])));
+          end
         end else begin
           for (int u = 0; u < BMax; u++) begin
             if (wv[u]) union_in[s] = union_in[s] | Sw'(in_word(wk[u], wp[u]));
@@ -241,15 +214,43 @@ module snpu_spike_buf #(
     end
   end
 
-  always_ff @(posedge clk_i or negedge rst_ni) begin
-    if (!rst_ni) begin
-      union_q <= '0;
-    end else if (union_i) begin
-      union_q <= union_in;
+  // Read only in the cycles in which a core's scanner uses them (rd_en_i); 0 otherwise. An
+  // event-order step reads its (slot, sample) sources from the banks once, in its first scan,
+  // into the source register, which serves its later scans (the sources do not change during
+  // a layer: they are the input and earlier layers).
+  logic [3:0][Sw-1:0] src_vec_q, src_neg_q, rd_vec, rd_neg;
+  logic               src_ok_q;
+  always_comb begin
+    rd_vec = '0;
+    rd_neg = '0;
+    if (rd_en_i && !tb_i && !src_ok_q) begin
+      for (int s = 0; s < 4; s++) begin
+        if (src_kind_i[s]) begin
+          rd_vec[s] = Sw'(spk_word(spk_addr(k_i, p_i, src_layer_i[s])));
+        end else begin
+          rd_vec[s] = Sw'(in_word(k_i, p_i));
+          rd_neg[s] = Sw'(in_sign(k_i, p_i));
+        end
+      end
     end
   end
 
-  // Read only in the cycles in which a core's scanner uses them (rd_en_i); 0 otherwise.
+  always_ff @(posedge clk_i or negedge rst_ni) begin
+    if (!rst_ni) begin
+      union_q  <= '0;
+      src_ok_q <= 1'b0;
+    end else begin
+      if (union_i) union_q <= union_in;  // a batch step's first cycle
+      src_ok_q <= !step_i && (src_ok_q || (rd_en_i && !tb_i));
+    end
+  end
+  always_ff @(posedge clk_i) begin
+    if (rd_en_i && !tb_i && !src_ok_q) begin
+      src_vec_q <= rd_vec;
+      src_neg_q <= rd_neg;
+    end
+  end
+
   always_comb begin
     for (int s = 0; s < 4; s++) begin
       vec[s] = '0;
@@ -258,11 +259,12 @@ module snpu_spike_buf #(
         // no reader this cycle
       end else if (tb_i) begin
         vec[s] = union_q[s];
-      end else if (src_kind_i[s]) begin
-        for (int c = 0; c < NCores; c++) vec[s] = vec[s] | Sw'(b_vec[c][s]);
+      end else if (src_ok_q) begin
+        vec[s] = src_vec_q[s];
+        neg[s] = src_neg_q[s];
       end else begin
-        vec[s] = Sw'(in_word(k_i, p_i));
-        neg[s] = Sw'(in_sign(k_i, p_i));
+        vec[s] = rd_vec[s];
+        neg[s] = rd_neg[s];
       end
     end
   end
@@ -270,14 +272,19 @@ module snpu_spike_buf #(
   // The (slot, sample) bits of each core's row, and their signs (inputs only).
   always_comb begin
     logic [MaxIn-1:0] w_f, w_n;
+    logic [MaxN-1:0]  w_l;
     w_f = '0;
     w_n = '0;
+    w_l = '0;
     q_mask_o = '0;
     q_neg_o  = '0;
     for (int r = 0; r < NCores; r++) begin
       if (q_en_i[r]) begin
         if (src_kind_i[q_seg_i[r]]) begin
-          for (int c = 0; c < NCores; c++) q_mask_o[r] = q_mask_o[r] | b_q[c][r];
+          for (int u = 0; u < BMax; u++) begin
+            w_l = spk_word(spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]]));
+            q_mask_o[r][u] = wv[u] && w_l[Nw'(q_idx_i[r])];
+          end
         end else begin
           for (int u = 0; u < BMax; u++) begin
             w_f = in_word(wk[u], wp[u]);

@@ -220,6 +220,7 @@ module snpu_top #(
     .enc_valid_i  (sb_enc_valid),
     .enc_fire_i   (enc_fire),
     .enc_neg_i    (enc_neg),
+    .step_i       (core_start),
     .lay_i        (sb_lay),
     .dlv_valid_i  (dlv_valid),
     .dlv_idx_i    (dlv_idx),

@@ -348,6 +348,17 @@ struct RtlBackend::Impl {
                 {"fifo_full", cnt(CntStFifo)},
                 {"spike_drain", cnt(CntStDrain)},
                 {"ets_wait", cnt(CntStEts)}};
+    // time_batched layers fill the lane-register counters (docs/architecture.md, "Dataflows");
+    // systemc reports them whenever a batch step ran, i.e. whenever a bias was read for one.
+    if (const uint64_t br = cnt(CntBiasReads); br > 0) {
+      c.reuse["bias_reads"] = br;
+      c.reuse["weight_reg_writes"] = cnt(CntWregW);
+      c.reuse["weight_reg_reads"] = cnt(CntWregR);
+      c.reuse["psum_reads"] = cnt(CntPsum);
+      c.reuse["psum_writes"] = cnt(CntPsum);
+      c.reuse["vmem_reg_reads"] = cnt(CntVregR);
+      c.reuse["vmem_reg_writes"] = cnt(CntVregW);
+    }
     c.busy = {{"controller", cnt(CntBusyCtrl)},
               {"encoder", cnt(CntBusyEnc)},
               {"router", cnt(CntBusyRouter)},
@@ -384,15 +395,6 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
   m.arch = a;
   m.opt = std::move(o);
   isa::validate_program(m.prog, "rtl");
-  // Windows run in the event loop order; the time_batched sequencer is not enabled yet
-  // (docs/verification.md, "Dataflows").
-  for (size_t k = 0; k < m.prog.nets.size(); ++k)
-    for (size_t i = 0; i < m.prog.nets[k].code.size(); ++i) {
-      const isa::Instr& in = m.prog.nets[k].code[i];
-      if (in.op == isa::Op::LAYER && in.b == static_cast<uint32_t>(isa::LoopOrder::TIME_BATCHED))
-        fail("rtl: net {}: code word {} runs layer {} in the time_batched loop order, the RTL runs windows only in "
-             "the event order (use --backend systemc)", k, i, in.a);
-    }
   if (m.opt.check_arch_hash && m.prog.arch_hash != arch::arch_hash(m.arch))
     fail("rtl: program was compiled for arch hash {:#018x}, but arch {} has hash {:#018x}", m.prog.arch_hash,
          m.arch.name, arch::arch_hash(m.arch));

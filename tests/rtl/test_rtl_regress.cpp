@@ -55,7 +55,9 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
 // SystemcProperty.TimeBatchedBitIdenticalToGoldenBothModes). rtl = golden in outputs and
 // counters (the per-packet reuse counts when the batch is one packet), rtl = systemc in every
 // counter, cycles, stalls and busy cycles. `event_only`: every layer in the event order.
+// RTL_REGRESS_WINDOWED=N runs N cases instead (tests/regress's seeds are event programs).
 void windowed_regression(bool event_only, uint64_t want) {
+  want = env_u64("RTL_REGRESS_WINDOWED", want);
   uint64_t cases = 0, failed = 0, tb = 0, seed = 1;
   for (; cases < want; ++seed) {
     const CaseResult r = run_windowed_case(seed, event_only);
@@ -80,6 +82,8 @@ void windowed_regression(bool event_only, uint64_t want) {
 }
 
 TEST(RtlRegress, EventOrderWindowsMatchGoldenAndSystemc) { windowed_regression(true, 50); }
+
+TEST(RtlRegress, TimeBatchedProgramsMatchGoldenAndSystemc) { windowed_regression(false, 60); }
 
 
 // Issue 13, --input-layer direct: a small NeRF converted with the host-side first layer, compiled

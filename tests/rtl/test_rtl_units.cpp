@@ -320,25 +320,33 @@ TEST(RtlMachine, ThresholdExactlyAndHandCountedCycles) {
   EXPECT_EQ(rr.raw[0], 1);  // σ = acc of OUT neuron 0 = one spike × weight 1
 }
 
-// Issue 14: windows run in the event loop order; a time_batched layer is refused with one line
-// (docs/verification.md, "Dataflows").
-TEST(RtlMachine, RefusesTimeBatchedPrograms) {
+// Issue 14: the hand count of one time_batched window (SystemcCycles.TimeBatchedWindowByHand,
+// docs/architecture.md "Dataflows"): the hand program with T = 2 in one window W = 2, B = 1, one
+// sample, on the one-core tiny arch (wf = 1, vm = 1, H = 1). LAYER 0: TbBias 1, TbLoad 1 (with
+// the row's beat), two adds, two updates (a push each), TbWb 1, drain to cycle 10; LAYER 1 (OUT,
+// two rows of two adds): 1 + 1 + 4 + 2 + 1 = 9. 29 cycles with the issue cycles.
+TEST(RtlMachine, TimeBatchedWindowByHand) {
+  isa::Program p = test::hand_program(2, 2);
+  p.meta["T"] = 2;
+  p.meta["t_temp"] = 2;
   isa::LoopSchedule s;
   s.window = 2;
-  s.batch = 2;
-  isa::RandomProgramOptions one;
-  one.nets = 1;
-  const isa::Program p = isa::reschedule(isa::random_program(3, one), s);
-  try {
-    rtl::RtlBackend r(p, small_arch(), no_hash());
-    ADD_FAILURE() << "a time_batched program was accepted";
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("the RTL runs windows only in the event order"), std::string::npos) << m;
-    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-  }
-  s.order.assign(p.nets[0].layers.size(), isa::LoopOrder::EVENT);  // one network
-  EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(p, s), small_arch(), no_hash()));
+  s.batch = 1;
+  p = isa::reschedule(p, s);
+  const sim::FixedBatch b = test::one_sample();
+  sim::GoldenBackend g(p);
+  const sim::BackendResult want = g.run_fixed(b);
+  ASSERT_EQ(want.counters.input_spikes, 2u);
+  expect_same_as_golden(p, b, test::tiny_arch());
+  rtl::RtlBackend r(p, test::tiny_arch(), no_hash());
+  const sim::BackendResult got = r.run_fixed(b);
+  EXPECT_EQ(got.counters.cycles, 29u);
+  EXPECT_EQ(got.counters.stalls.at("spike_drain"), 3u);  // cycles 8..10 of LAYER 0
+  EXPECT_EQ(got.counters.stalls.at("bank_conflict"), 0u);
+  EXPECT_EQ(got.counters.weight_reads, 1u * 2 + 2u * 4);
+  EXPECT_EQ(got.counters.vmem_reads, 2u + 4u);
+  EXPECT_EQ(got.counters.reuse.at("bias_reads"), 2u + 4u);
+  EXPECT_EQ(got.counters.reuse.at("weight_reg_reads"), 2u * 2 + 4u * 4);  // every add reads the row
 }
 
 // A window larger than the verilated model's spike-buffer slots is refused with one line.
