@@ -337,8 +337,8 @@ module snpu_ctrl #(
     if (mk_list) begin
       bl_d = '0;
       bs_d = '0;
-      for (int i = 0; i < BMax; i++) begin
-        if (32'(i) < bdiv && wr_d.b0 + 32'(i) < 32'(n_p) && active_q[Pw'(wr_d.b0 + 32'(i))]) begin
+      for (int i = 0; i < BMax && 32'(i) < bdiv; i++) begin  // a run-time bound: not unrolled
+        if (wr_d.b0 + 32'(i) < 32'(n_p) && active_q[Pw'(wr_d.b0 + 32'(i))]) begin
           bl_d[bs_d[$clog2(BMax)-1:0]] = Pw'(wr_d.b0 + 32'(i));
           bs_d = bs_d + 16'd1;
         end

@@ -127,17 +127,21 @@ module snpu_spike_buf #(
 
   // The (slot, sample) pairs of a time_batched batch's window, in psum-entry order u = k * S + s
   // (formed only while the union or a query needs them).
+  // The loops over them have run-time bounds (nu entries): Verilator keeps them as loops instead
+  // of unrolling them into the event order's per-cycle code.
   logic [BMax-1:0]           wv;
   logic [BMax-1:0][Kw-1:0]   wk;
   logic [BMax-1:0][Pw-1:0]   wp;
+  int                        nu;
+  assign nu = 32'(win_i) * 32'(bs_i) < BMax ? 32'(win_i) * 32'(bs_i) : BMax;
   always_comb begin
     wv = '0;
     wk = '0;
     wp = '0;
     if (union_i || q_en_i != '0) begin
-      for (int k = 0; k < WMax; k++) begin
-        for (int j = 0; j < BMax; j++) begin
-          if (32'(k) < 32'(win_i) && 32'(j) < 32'(bs_i) && 32'(k) * 32'(bs_i) + 32'(j) < BMax) begin
+      for (int k = 0; k < 32'(win_i) && k < WMax; k++) begin
+        for (int j = 0; j < 32'(bs_i) && j < BMax; j++) begin
+          if (32'(k) * 32'(bs_i) + 32'(j) < BMax) begin
             wv[Bw'(32'(k) * 32'(bs_i) + 32'(j))] = 1'b1;
             wk[Bw'(32'(k) * 32'(bs_i) + 32'(j))] = Kw'(k);
             wp[Bw'(32'(k) * 32'(bs_i) + 32'(j))] = bl_i[j];
@@ -148,8 +152,9 @@ module snpu_spike_buf #(
   end
 
   // ---------------------------------------------------------------- layer vectors (a bank per core)
-  logic [MaxN-1:0] spk_q [NCores][NSpk];
-  logic [31:0]     tag_q [NCores][NSpk];
+  // [word][bank]: the banks of one vector side by side (one read touches one place).
+  logic [MaxN-1:0] spk_q [NSpk][NCores];
+  logic [31:0]     tag_q [NSpk][NCores];
 
   // Bank c takes core c's delivery: {slot, batch index} of a time_batched step, the step's
   // (slot, sample) otherwise.
@@ -171,11 +176,11 @@ module snpu_spike_buf #(
 
     always_ff @(posedge clk_i) begin
       if (dlv_valid_i[c]) begin
-        if (tag_q[c][da] == tag_i) begin
-          spk_q[c][da][dn] <= 1'b1;
+        if (tag_q[da][c] == tag_i) begin
+          spk_q[da][c][dn] <= 1'b1;
         end else begin  // the window's first spike of the vector: an older word is replaced
-          spk_q[c][da] <= MaxN'(1) << dn;
-          tag_q[c][da] <= tag_i;
+          spk_q[da][c] <= MaxN'(1) << dn;
+          tag_q[da][c] <= tag_i;
         end
       end
     end
@@ -186,7 +191,7 @@ module snpu_spike_buf #(
     logic [MaxN-1:0] w;
     w = '0;
     for (int c = 0; c < NCores; c++) begin
-      if (tag_q[c][a] == tag_i) w = w | spk_q[c][a];
+      if (tag_q[a][c] == tag_i) w = w | spk_q[a][c];
     end
     return w;
   endfunction
@@ -202,11 +207,11 @@ module snpu_spike_buf #(
     if (union_i) begin
       for (int s = 0; s < 4; s++) begin
         if (src_kind_i[s]) begin
-          for (int u = 0; u < BMax; u++) begin
+          for (int u = 0; u < nu; u++) begin
             if (wv[u]) union_in[s] = union_in[s] | Sw'(spk_word(spk_addr(wk[u], wp[u], src_layer_i[s])));
           end
         end else begin
-          for (int u = 0; u < BMax; u++) begin
+          for (int u = 0; u < nu; u++) begin
             if (wv[u]) union_in[s] = union_in[s] | Sw'(in_word(wk[u], wp[u]));
           end
         end
@@ -281,12 +286,12 @@ module snpu_spike_buf #(
     for (int r = 0; r < NCores; r++) begin
       if (q_en_i[r]) begin
         if (src_kind_i[q_seg_i[r]]) begin
-          for (int u = 0; u < BMax; u++) begin
+          for (int u = 0; u < nu; u++) begin
             w_l = spk_word(spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]]));
             q_mask_o[r][u] = wv[u] && w_l[Nw'(q_idx_i[r])];
           end
         end else begin
-          for (int u = 0; u < BMax; u++) begin
+          for (int u = 0; u < nu; u++) begin
             w_f = in_word(wk[u], wp[u]);
             w_n = in_sign(wk[u], wp[u]);
             q_mask_o[r][u] = wv[u] && w_f[Iw'(q_idx_i[r])];

@@ -1,6 +1,7 @@
 #pragma once
-// Dataflow-level energy estimate (issue 14; SystemC executes time_batched and its counters equal
-// these counts for batches within one hardware packet, the RTL runs only event): from golden's spike events it counts, per memory level and register file,
+// Dataflow-level energy estimate (issue 14; SystemC and the RTL execute time_batched and their
+// counters equal these counts for batches within one hardware packet): from golden's spike
+// events it counts, per memory level and register file,
 // what a layer step costs under
 //  - `event` (today's SNPU loop order: per sample, per step, per spike a weight-row chunk read),
 //  - `time_batched` (window W, sample batch B): a layer runs W steps × B samples at a time; a
