@@ -8,7 +8,7 @@
 #include "cli/registry.hpp"
 #include "compiler/ir/snn.hpp"
 #include "compiler/passes/calibrate.hpp"
-#include "sim/reference/reference_backend.hpp"
+#include "sim/reference/layer_probe.hpp"
 #include "sim/render/progress.hpp"
 #include "workloads/io/atomic_file.hpp"
 #include "workloads/io/error.hpp"
@@ -28,78 +28,6 @@ struct Flags {
   int rays = 64, samples = 400, downscale = 1;
   uint32_t seed = 7;
 };
-
-// The SNN's decoded output of every ANN-graph layer (n × n_out): IF layers λ·count/T, OUT
-// layers acc/T. A direct input layer (ANN layer 0) is read from the inputs it is coded as.
-std::vector<Eigen::MatrixXd> snn_layers(const ir::SnnModel& snn, const passes::AnnGraph& g, const Eigen::MatrixXd& x,
-                                        render::Progress& bar) {
-  const ir::SnnNetwork& net = snn.nets.at(0);
-  const int shift = net.has_direct() ? 1 : 0;
-  std::vector<float> xf;
-  for (Eigen::Index s = 0; s < x.rows(); ++s)
-    for (Eigen::Index i = 0; i < x.cols(); ++i) xf.push_back(static_cast<float>(x(s, i)));
-  sim::SampleBatch b;
-  b.n_rays = static_cast<int>(x.rows());
-  b.samples_per_ray = 1;
-  b.n_inputs = static_cast<int>(x.cols());
-  b.inputs = xf;
-  b.delta.assign(static_cast<size_t>(x.rows()), 0.f);
-  for (Eigen::Index s = 0; s < x.rows(); ++s) b.sample_id.push_back(static_cast<uint32_t>(s));
-  std::vector<Eigen::MatrixXd> out;
-  for (size_t k = 0; k < g.net.layers.size(); ++k) {
-    const int n_out = g.net.layers[k].n_out;
-    out.emplace_back(x.rows(), n_out);
-    ir::SnnSegment src;
-    double lam = 1;
-    bool is_if = true;
-    if (shift && k == 0) {
-      src = {ir::SegSource::INPUT, 0, net.n_raw_inputs(), n_out, "probe"};
-      lam = net.direct.lambda;
-    } else {
-      const int l = static_cast<int>(k) - shift;
-      const ir::SnnLayer& L = net.layers[static_cast<size_t>(l)];
-      is_if = L.kind == ir::SnnLayerKind::IF;
-      lam = L.lambda;
-      src = {ir::SegSource::LAYER, l, 0, n_out, "probe"};
-    }
-    for (int j0 = 0; j0 < n_out; j0 += 4) {
-      const int cnt = std::min(4, n_out - j0);
-      ir::SnnModel m = snn;
-      auto& mn = m.nets[0];
-      if (m.nets.size() > 1) m.nets.resize(1);
-      ir::SnnLayer p;
-      p.name = "probe";
-      p.kind = ir::SnnLayerKind::OUT;
-      p.n_out = 4;
-      if (is_if) {
-        p.src = {src};
-        p.W = ir::MatrixXd::Zero(n_out, 4);
-        p.b = Eigen::VectorXd::Zero(4);
-        for (int o = 0; o < cnt; ++o) p.W(j0 + o, o) = lam;
-      } else {
-        // An OUT layer cannot be a source: probe its inputs with its own weights.
-        const ir::SnnLayer& L = mn.layers[static_cast<size_t>(k) - static_cast<size_t>(shift)];
-        p.src = L.src;
-        p.W = ir::MatrixXd::Zero(L.W.rows(), 4);
-        p.b = Eigen::VectorXd::Zero(4);
-        for (int o = 0; o < cnt; ++o) {
-          p.W.col(o) = L.W.col(j0 + o);
-          p.b(o) = L.b(j0 + o);
-        }
-      }
-      mn.layers.push_back(p);
-      const int pi = static_cast<int>(mn.layers.size()) - 1;
-      mn.out = {pi, 0, pi, 1};
-      sim::ReferenceOptions ro;
-      ro.t_temp = m.T;  // no ETS: every sample runs T steps
-      const auto r = sim::ReferenceBackend(m, ro).run(b);
-      for (Eigen::Index s = 0; s < x.rows(); ++s)
-        for (int o = 0; o < cnt; ++o) out[k](s, j0 + o) = r.values[static_cast<size_t>(s * 4 + o)];
-      bar.add(1, static_cast<uint64_t>(x.rows()));
-    }
-  }
-  return out;
-}
 
 // The ANN layer k (QCFS staircase / TCL clip on IF layers) applied to the SNN's decoded inputs.
 Eigen::MatrixXd ann_on(const passes::AnnGraph& g, size_t k, const Eigen::MatrixXd& x,
@@ -153,10 +81,8 @@ Registrar reg("layers", "the converted SNN against its ANN layer by layer on rea
                   const Eigen::MatrixXd x =
                       passes::calibration_inputs(m, F.data, F.downscale, F.rays, F.samples, F.seed).at(0);
                   const auto ann = passes::ann_forward(g, x);
-                  uint64_t runs = 0;
-                  for (const auto& L : g.net.layers) runs += static_cast<uint64_t>((L.n_out + 3) / 4);
-                  render::Progress bar("layers", runs, "probes");
-                  const auto snn_out = snn_layers(snn, g, x, bar);
+                  render::Progress bar("layers", sim::snn_layer_probe_runs(snn), "probes");
+                  const auto snn_out = sim::snn_layer_outputs(snn, x, [&](uint64_t n) { bar.add(1, n); });
                   bar.finish();
                   const int levels = g.levels > 0 ? g.levels : snn.T;
                   fmt::print("{} vs {}: {} samples, T = {}, {} input layer; errors in levels λ_l/{} (IF), in output "

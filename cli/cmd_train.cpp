@@ -48,6 +48,12 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
       ->capture_default_str()->check(CLI::Range(1.0, 100.0));
   sub.add_option("--lambda-init-rays", sp->lambda_init_rays, "training rays whose samples set the QCFS λ start and the --relu-feature unfold offsets")
       ->capture_default_str()->check(CLI::Range(1, 1 << 20));
+  sub.add_option("--tandem-T", sp->tandem_T, "tandem learning (QCFS models): every training forward runs the converted SNN for T steps (convert's IF dynamics, thresholds λ_l, + V_th/(2T) shift), the backward is the QCFS straight-through gradient at the SNN's activations; 0: off")
+      ->capture_default_str()->check(CLI::Range(0, 65535));
+  sub.add_option("--coding", sp->coding, "with --tandem-T: input coding of the SNN forward, deterministic or poisson (as convert --coding)")
+      ->capture_default_str()->check(CLI::IsMember({"deterministic", "poisson"}));
+  sub.add_option("--input-layer", sp->input_layer, "with --tandem-T: spiking (encoder spikes) or direct (analog first layer), as convert --input-layer")
+      ->capture_default_str()->check(CLI::IsMember({"spiking", "direct"}));
   sub.add_option("--init", sp->init, "fine-tune: start from this model's weights and occupancy grid (fresh optimiser, iteration 0)");
   sub.add_option("--grid-res", sp->grid_res, "occupancy grid cells per axis")->capture_default_str()->check(CLI::Range(1, 512));
   sub.add_option("--aabb", sp->aabb, "occupancy grid covers [-A, A]^3")->capture_default_str()->check(CLI::PositiveNumber);
@@ -78,6 +84,7 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
     if (!s.act.empty()) cl += " --act " + s.act;
     if (s.act == "qcfs") cl += fmt::format(" --levels {} --lambda-init-pct {}", s.levels, s.lambda_init_pct);
     if (s.lambda_init_rays != train::TrainSpec{}.lambda_init_rays) cl += fmt::format(" --lambda-init-rays {}", s.lambda_init_rays);
+    if (s.tandem_T > 0) cl += fmt::format(" --tandem-T {} --coding {} --input-layer {}", s.tandem_T, s.coding, s.input_layer);
     s.command_line = cl;
     const auto data_ = train::load_train_data(*data, *downscale, s.eval_test);
     const auto r = train::train(data_, s);

@@ -2,7 +2,7 @@
 spikenerf_test(workloads workloads LINKS spikenerf::workloads)
 spikenerf_test(arch arch LINKS spikenerf::arch)
 spikenerf_test(compiler compiler LINKS spikenerf::compiler)
-spikenerf_test(sim_reference sim_reference LINKS spikenerf::sim_reference spikenerf::sim_ann spikenerf::sim_render spikenerf::compiler)
+spikenerf_test(sim_reference sim_reference LINKS spikenerf::sim_reference spikenerf::sim_ann spikenerf::sim_render spikenerf::compiler spikenerf::workloads_train)
 spikenerf_test(sim_golden sim_golden LINKS spikenerf::sim_golden spikenerf::sim_render spikenerf::compiler)
 spikenerf_test(sim_systemc sim_systemc LINKS spikenerf::sim_systemc spikenerf::sim_golden spikenerf::compiler)
 spikenerf_test(sim_render sim_render LINKS spikenerf::sim)

@@ -5,6 +5,7 @@
 #include "sim/backend.hpp"
 #include "workloads/nerf/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -110,6 +111,29 @@ inline Eigen::MatrixXd inputs(int n, uint32_t seed) {
     }
   }
   return m;
+}
+
+// small_nerf(width) as a QCFS model with L levels, λ_l at the 90th percentile of the layer's
+// positive ReLU activations on `x` (some units saturate).
+inline nerf::Model qcfs_small(int L, int width, const Eigen::MatrixXd& x, bool relu_feature = false) {
+  nerf::Model model;
+  model.pe = small_pe();
+  model.coarse = small_nerf(relu_feature, 11, width);
+  model.coarse.cfg.levels = L;
+  auto relu = model.coarse;
+  relu.cfg.levels = 0;
+  const auto gr = passes::ann_graph(relu, model.pe, "coarse");
+  const auto a = passes::ann_forward(gr, x);
+  int hl = 0;
+  for (size_t l = 0; l < a.size(); ++l) {
+    if (gr.net.layers[l].kind != ir::SnnLayerKind::IF) continue;
+    std::vector<double> pos;
+    for (Eigen::Index i = 0; i < a[l].size(); ++i)
+      if (a[l].data()[i] > 0) pos.push_back(a[l].data()[i]);
+    std::sort(pos.begin(), pos.end());
+    model.coarse.alpha[static_cast<size_t>(hl++)] = static_cast<float>(pos.empty() ? 1.0 : pos[pos.size() * 9 / 10]);
+  }
+  return model;
 }
 
 // 1 input → IF (W = 1) → OUT (W = 1, all four outputs): the output is λ·(spike count)/T.

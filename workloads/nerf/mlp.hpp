@@ -56,8 +56,11 @@ inline void dense_forward(const DenseT<S>& d, const MatrixX<S>& a, const MatrixX
   y.rowwise() += d.b.transpose();
 }
 
+// `rate_offset` (the tandem gradient check only, workloads/train/snn_forward.hpp): per clipped
+// layer i, h_i += α_i·rate_offset[i] after the activation.
 template <typename S>
-void mlp_forward(const NetworkT<S>& net, const MatrixX<S>& gx, const MatrixX<S>& gd, MlpCache<S>& c) {
+void mlp_forward(const NetworkT<S>& net, const MatrixX<S>& gx, const MatrixX<S>& gd, MlpCache<S>& c,
+                 const std::vector<MatrixX<S>>* rate_offset = nullptr) {
   const int d1 = net.cfg.d1;
   const size_t nt = net.trunk.size();
   c.h.resize(static_cast<size_t>(net.n_hidden()));
@@ -66,6 +69,7 @@ void mlp_forward(const NetworkT<S>& net, const MatrixX<S>& gx, const MatrixX<S>&
   auto activate = [&](size_t i, MatrixX<S>& m) {
     if (qcfs) c.z[i] = m;
     act_inplace(m, net.alpha[i], net.cfg);
+    if (rate_offset) m += net.alpha[i] * (*rate_offset)[i];
   };
   for (size_t l = 0; l < nt; ++l) {
     const bool skip = l > 0 && static_cast<int>(l) == d1;

@@ -5,6 +5,7 @@
 //   C_r = composite(σ, c, δ) over the background (Eqs. 2–3, log space);
 //   L = scale · Σ_r Σ_k (C_rk − gt_rk)²
 #include "workloads/nerf/mlp.hpp"
+#include "workloads/train/snn_forward.hpp"
 #include "workloads/nerf/render.hpp"
 #include "workloads/nerf/volrend.hpp"
 
@@ -16,6 +17,9 @@ namespace spikenerf::train {
 template <typename S>
 struct LossWork {
   nerf::MlpCache<S> cache;
+  nerf::MatrixX<S> gx_dec, gd_dec;  // tandem: the SNN's decoded inputs (the backward's inputs)
+  // Tandem gradient check only: mlp_forward's rate_offset (the frozen SNN residual).
+  const std::vector<nerf::MatrixX<S>>* rate_offset = nullptr;
   nerf::MlpBackScratch<S> back;
   nerf::MatrixX<S> dout;
   std::vector<S> sig, col, dsig, dcol, w, delta;
@@ -23,17 +27,20 @@ struct LossWork {
 };
 
 // Returns the loss; if g != nullptr accumulates dL/dθ into g and dL/dα into dalpha. The
-// per-sample weights are left in work.w (the fine pass samples from them).
+// per-sample weights are left in work.w (the fine pass samples from them). With `snn` (tandem
+// learning, snn_forward.hpp) the raw outputs are the converted SNN's and the backward is the
+// QCFS straight-through gradient at the SNN's decoded activations and mean input currents.
 template <typename S>
 S render_loss(const nerf::NetworkT<S>& net, const nerf::SampleSet& s, const nerf::MatrixX<S>& gx,
               const nerf::MatrixX<S>& gd, const float* gt, bool white_bkgd, S scale, nerf::NetworkT<S>* g,
-              std::vector<S>* dalpha, LossWork<S>& wk) {
+              std::vector<S>* dalpha, LossWork<S>& wk, const SnnForwardSpec* snn = nullptr) {
   const Eigen::Index n = static_cast<Eigen::Index>(s.size());
   const S bgv = white_bkgd ? S(1) : S(0);
   const S bg[3] = {bgv, bgv, bgv};
   wk.rgb.assign(static_cast<size_t>(s.n_rays) * 3, bgv);
   wk.w.assign(static_cast<size_t>(n), S(0));
-  if (n > 0) nerf::mlp_forward(net, gx, gd, wk.cache);
+  if (n > 0 && snn) snn_forward(net, gx, gd, *snn, wk.cache, wk.gx_dec, wk.gd_dec);
+  else if (n > 0) nerf::mlp_forward(net, gx, gd, wk.cache, wk.rate_offset);
   const auto& raw = wk.cache.out;
   if (g) wk.dout.setZero(n, 4);
   S loss = 0;
@@ -70,7 +77,8 @@ S render_loss(const nerf::NetworkT<S>& net, const nerf::SampleSet& s, const nerf
       }
     }
   }
-  if (g && n > 0) nerf::mlp_backward(net, gx, gd, wk.cache, wk.dout, *g, *dalpha, wk.back);
+  if (g && n > 0 && snn) nerf::mlp_backward(net, wk.gx_dec, wk.gd_dec, wk.cache, wk.dout, *g, *dalpha, wk.back);
+  else if (g && n > 0) nerf::mlp_backward(net, gx, gd, wk.cache, wk.dout, *g, *dalpha, wk.back);
   return loss;
 }
 

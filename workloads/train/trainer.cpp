@@ -6,6 +6,7 @@
 #include "workloads/nerf/render.hpp"
 #include "workloads/nerf/volrend.hpp"
 #include "workloads/train/loss.hpp"
+#include "workloads/train/snn_forward.hpp"
 
 #include <fmt/format.h>
 
@@ -383,6 +384,24 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     m.coarse.cfg.levels = want;
     if (m.fine) m.fine->cfg.levels = want;
   }
+  std::optional<SnnForwardSpec> tandem;
+  if (sp.tandem_T > 0) {
+    if (sp.tandem_T > 65535) fail("train: --tandem-T {} (expected 1..65535)", sp.tandem_T);
+    if (m.coarse.cfg.levels <= 0)
+      fail("train: --tandem-T needs a QCFS model (--act qcfs --levels L, or an --init/--resume QCFS model)");
+    if (sp.coding != "deterministic" && sp.coding != "poisson")
+      fail("train: --coding '{}' (expected deterministic or poisson)", sp.coding);
+    if (sp.input_layer != "spiking" && sp.input_layer != "direct")
+      fail("train: --input-layer '{}' (expected spiking or direct)", sp.input_layer);
+    tandem.emplace();
+    tandem->T = sp.tandem_T;
+    tandem->poisson = sp.coding == "poisson";
+    tandem->direct_input = sp.input_layer == "direct";
+    samples();
+    input_lambdas(m.pe, init_gx, init_gd, *tandem);
+  } else if (sp.coding != "deterministic" || sp.input_layer != "spiking") {
+    fail("train: --coding and --input-layer shape the tandem forward: they need --tandem-T");
+  }
   Adam adam_c(m.coarse);
   std::optional<Adam> adam_f;
   if (m.fine) adam_f.emplace(*m.fine);
@@ -509,7 +528,10 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
       }
       nerf::encode_samples(w.sc, w.o.data(), w.d.data(), m.pe, w.gx, w.gd);
       set_zero(w.gc);
-      w.loss_c = render_loss(m.coarse, w.sc, w.gx, w.gd, w.gt.data(), m.white_bkgd, scale, &w.gc, &w.gc.alpha, w.lw);
+      std::optional<SnnForwardSpec> tw = tandem;
+      if (tw) tw->noise_seed = nerf::splitmix64(sp.seed ^ (static_cast<uint64_t>(it) << 8) ^ static_cast<uint64_t>(th));
+      w.loss_c = render_loss(m.coarse, w.sc, w.gx, w.gd, w.gt.data(), m.white_bkgd, scale, &w.gc, &w.gc.alpha, w.lw,
+                             tw ? &*tw : nullptr);
       w.samples_c = w.sc.size();
       w.loss_f = 0;
       w.samples_f = 0;
@@ -527,7 +549,8 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
       }
       nerf::encode_samples(w.sf, w.o.data(), w.d.data(), m.pe, w.gx, w.gd);
       set_zero(w.gf);
-      w.loss_f = render_loss(*m.fine, w.sf, w.gx, w.gd, w.gt.data(), m.white_bkgd, scale, &w.gf, &w.gf.alpha, w.lw);
+      w.loss_f = render_loss(*m.fine, w.sf, w.gx, w.gd, w.gt.data(), m.white_bkgd, scale, &w.gf, &w.gf.alpha, w.lw,
+                             tw ? &*tw : nullptr);
       w.samples_f = w.sf.size();
     });
 
@@ -611,6 +634,10 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
   if (m.coarse.cfg.levels > 0) prov["levels"] = m.coarse.cfg.levels;
   if (!lambda_init.is_null()) prov["lambda_init"] = lambda_init;
   if (!unfold.is_null()) prov["unfold_feature"] = unfold;
+  if (tandem)
+    prov["tandem"] = {{"T", tandem->T}, {"coding", sp.coding}, {"input_layer", sp.input_layer},
+                      {"lambda_x", tandem->lambda_x}, {"lambda_d", tandem->lambda_d},
+                      {"method", "tandem learning: SNN forward, QCFS straight-through backward at the SNN's activations"}};
   if (data.has_val) {
     if (sp.progress) fmt::print(stderr, "evaluating {} val views...\n", sp.eval_views < 0 ? data.val.size() : sp.eval_views);
     res.val = evaluate(m, data.val, sp.eval_views, sp.threads);

@@ -37,6 +37,14 @@ struct TrainSpec {
   int levels = 0;
   double lambda_init_pct = 99.9;
   int lambda_init_rays = 256;
+  // Tandem learning (snn_forward.hpp): tandem_T > 0 runs every training forward as the
+  // converted SNN at T = tandem_T (QCFS models only) and backpropagates the QCFS straight-through
+  // gradient at the SNN's activations. `coding` (deterministic | poisson) and `input_layer`
+  // (spiking | direct) are convert's; the identity inputs' λ_g come from the init samples
+  // (lambda_init_rays) as calibrate computes them.
+  int tandem_T = 0;
+  std::string coding = "deterministic";
+  std::string input_layer = "spiking";
   // Fine-tuning: start from this model's weights and grid (fresh Adam, iteration 0).
   std::string init;
   int pe_lx = 10, pe_ld = 4;
