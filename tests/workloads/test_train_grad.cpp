@@ -3,12 +3,14 @@
 #include "workloads/nerf/mlp.hpp"
 #include "workloads/nerf/render.hpp"
 #include "workloads/train/loss.hpp"
+#include "workloads/train/snn_forward.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <random>
 
 using namespace spikenerf;
@@ -48,17 +50,36 @@ Problem make_problem(const nerf::PEConfig& pe, int n_rays, int n_samples, uint64
   return p;
 }
 
-double loss_of(const Net& n, const Problem& p, double reg, Net* g) {
+// Tandem learning (workloads/train/snn_forward.hpp): the analytic gradient is render_loss with
+// the SNN forward; the function it is the exact gradient of is the QCFS surrogate with the SNN's
+// residual frozen in rate units (tandem_offsets), on the SNN's decoded inputs.
+struct Tandem {
+  train::SnnForwardSpec spec;
+  std::vector<MatrixX<double>> offsets;
+  MatrixX<double> gx_dec, gd_dec;
+};
+
+double loss_of(const Net& n, const Problem& p, double reg, Net* g, const Tandem* td = nullptr) {
   train::LossWork<double> wk;
   const double scale = 1.0 / (3.0 * p.s.n_rays);
-  double l = train::render_loss(n, p.s, p.gx, p.gd, p.gt.data(), true, scale, g, g ? &g->alpha : nullptr, wk);
+  double l;
+  if (td && g) {
+    l = train::render_loss(n, p.s, p.gx, p.gd, p.gt.data(), true, scale, g, &g->alpha, wk, &td->spec);
+  } else if (td) {
+    wk.rate_offset = &td->offsets;
+    l = train::render_loss(n, p.s, td->gx_dec, td->gd_dec, p.gt.data(), true, scale, g, static_cast<std::vector<double>*>(nullptr), wk);
+  } else {
+    l = train::render_loss(n, p.s, p.gx, p.gd, p.gt.data(), true, scale, g, g ? &g->alpha : nullptr, wk);
+  }
   l += train::alpha_reg_loss(n.alpha, reg, g ? &g->alpha : nullptr);
   return l;
 }
 
 // levels > 0: QCFS with L = levels on the straight-through surrogate (floor → identity), whose
 // exact gradient the STE backward must be; the FD runs on that surrogate.
-void check_network(bool relu_feature, uint64_t seed, int levels = 0) {
+// tandem_T > 0 (needs levels > 0): the tandem backward at the SNN of T steps against the
+// finite differences of its frozen-residual surrogate.
+void check_network(bool relu_feature, uint64_t seed, int levels = 0, int tandem_T = 0) {
   nerf::PEConfig pe;
   pe.lx = 3;
   pe.ld = 2;
@@ -102,8 +123,24 @@ void check_network(bool relu_feature, uint64_t seed, int levels = 0) {
     }
   }
 
+  std::optional<Tandem> td;
+  if (tandem_T > 0) {
+    td.emplace();
+    td->spec.T = tandem_T;
+    train::input_lambdas(pe, p.gx.cast<float>(), p.gd.cast<float>(), td->spec);
+    nerf::MlpCache<double> c;
+    train::snn_forward(net, p.gx, p.gd, td->spec, c, td->gx_dec, td->gd_dec);
+    td->offsets = train::tandem_offsets(net, c);
+    double moved = 0;  // the SNN is not the ANN: the residual is not zero
+    for (const auto& o : td->offsets) moved = std::max(moved, o.cwiseAbs().maxCoeff());
+    EXPECT_GT(moved, 1.0 / levels) << "the SNN equals the QCFS surrogate: the tandem path would be untested";
+  }
   Net g = nerf::zeros_like(net);
-  loss_of(net, p, reg, &g);
+  const double l0 = loss_of(net, p, reg, &g, td ? &*td : nullptr);
+  // The surrogate is anchored at the SNN: at θ0 its loss is the SNN's.
+  if (td) {
+    EXPECT_NEAR(loss_of(net, p, reg, nullptr, &*td), l0, 1e-12 * std::max(1.0, l0));
+  }
 
   const double eps = 1e-6;
   // Per parameter group: the norm-wise relative error ||g_fd − g|| / ||g_fd|| over the checked
@@ -119,9 +156,9 @@ void check_network(bool relu_feature, uint64_t seed, int levels = 0) {
   auto check = [&](double& x, double analytic, const std::string& group, const std::string& what) {
     const double x0 = x;
     x = x0 + eps;
-    const double lp = loss_of(net, p, reg, nullptr);
+    const double lp = loss_of(net, p, reg, nullptr, td ? &*td : nullptr);
     x = x0 - eps;
-    const double lm = loss_of(net, p, reg, nullptr);
+    const double lm = loss_of(net, p, reg, nullptr, td ? &*td : nullptr);
     x = x0;
     const double num = (lp - lm) / (2 * eps);
     auto& gr = groups[group];
@@ -173,6 +210,9 @@ TEST(TrainGrad, FiniteDifferencesMatchEveryParameterGroup) { check_network(false
 TEST(TrainGrad, FiniteDifferencesWithReluFeature) { check_network(true, 2); }
 TEST(TrainGrad, QcfsStraightThroughMatchesFiniteDifferencesOfTheSurrogate) { check_network(false, 3, 4); }
 TEST(TrainGrad, QcfsStraightThroughWithReluFeature) { check_network(true, 4, 2); }
+
+TEST(TrainGrad, TandemBackwardMatchesFiniteDifferencesOfTheFrozenResidualSurrogate) { check_network(false, 5, 4, 8); }
+TEST(TrainGrad, TandemBackwardWithReluFeature) { check_network(true, 6, 4, 8); }
 
 TEST(TrainGrad, QcfsForwardIsTheStaircase) {
   // h = (λ/L)·clip(floor(z·L/λ + ½), 0, L) at points away from the steps: level k covers
