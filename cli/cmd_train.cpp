@@ -54,6 +54,8 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
       ->capture_default_str()->check(CLI::IsMember({"deterministic", "poisson"}));
   sub.add_option("--input-layer", sp->input_layer, "with --tandem-T: spiking (encoder spikes) or direct (analog first layer), as convert --input-layer")
       ->capture_default_str()->check(CLI::IsMember({"spiking", "direct"}));
+  sub.add_option("--tandem-ann-weight", sp->tandem_ann_weight, "with --tandem-T: add the QCFS ANN's own loss with this weight (0: the SNN's loss only)")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   sub.add_option("--init", sp->init, "fine-tune: start from this model's weights and occupancy grid (fresh optimiser, iteration 0)");
   sub.add_option("--grid-res", sp->grid_res, "occupancy grid cells per axis")->capture_default_str()->check(CLI::Range(1, 512));
   sub.add_option("--aabb", sp->aabb, "occupancy grid covers [-A, A]^3")->capture_default_str()->check(CLI::PositiveNumber);
@@ -84,7 +86,9 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
     if (!s.act.empty()) cl += " --act " + s.act;
     if (s.act == "qcfs") cl += fmt::format(" --levels {} --lambda-init-pct {}", s.levels, s.lambda_init_pct);
     if (s.lambda_init_rays != train::TrainSpec{}.lambda_init_rays) cl += fmt::format(" --lambda-init-rays {}", s.lambda_init_rays);
-    if (s.tandem_T > 0) cl += fmt::format(" --tandem-T {} --coding {} --input-layer {}", s.tandem_T, s.coding, s.input_layer);
+    if (s.tandem_T > 0)
+      cl += fmt::format(" --tandem-T {} --coding {} --input-layer {} --tandem-ann-weight {}", s.tandem_T, s.coding,
+                        s.input_layer, s.tandem_ann_weight);
     s.command_line = cl;
     const auto data_ = train::load_train_data(*data, *downscale, s.eval_test);
     const auto r = train::train(data_, s);

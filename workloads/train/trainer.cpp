@@ -120,7 +120,7 @@ void set_zero(Network& g) {
 struct Work {
   nerf::SampleSet sc, sf;
   MatrixXf gx, gd;
-  LossWork<float> lw;
+  LossWork<float> lw, lw_ann;
   Network gc, gf;
   std::vector<float> tc, tf, wdense, wc;
   std::vector<float> o, d, gt;
@@ -399,8 +399,9 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     tandem->direct_input = sp.input_layer == "direct";
     samples();
     input_lambdas(m.pe, init_gx, init_gd, *tandem);
-  } else if (sp.coding != "deterministic" || sp.input_layer != "spiking") {
-    fail("train: --coding and --input-layer shape the tandem forward: they need --tandem-T");
+    if (!(sp.tandem_ann_weight >= 0)) fail("train: --tandem-ann-weight {} (expected >= 0)", sp.tandem_ann_weight);
+  } else if (sp.coding != "deterministic" || sp.input_layer != "spiking" || sp.tandem_ann_weight != 0) {
+    fail("train: --coding, --input-layer and --tandem-ann-weight shape the tandem forward: they need --tandem-T");
   }
   Adam adam_c(m.coarse);
   std::optional<Adam> adam_f;
@@ -530,6 +531,9 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
       set_zero(w.gc);
       std::optional<SnnForwardSpec> tw = tandem;
       if (tw) tw->noise_seed = nerf::splitmix64(sp.seed ^ (static_cast<uint64_t>(it) << 8) ^ static_cast<uint64_t>(th));
+      if (tw && sp.tandem_ann_weight > 0)
+        render_loss(m.coarse, w.sc, w.gx, w.gd, w.gt.data(), m.white_bkgd, scale * sp.tandem_ann_weight, &w.gc,
+                    &w.gc.alpha, w.lw_ann);
       w.loss_c = render_loss(m.coarse, w.sc, w.gx, w.gd, w.gt.data(), m.white_bkgd, scale, &w.gc, &w.gc.alpha, w.lw,
                              tw ? &*tw : nullptr);
       w.samples_c = w.sc.size();
@@ -549,6 +553,9 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
       }
       nerf::encode_samples(w.sf, w.o.data(), w.d.data(), m.pe, w.gx, w.gd);
       set_zero(w.gf);
+      if (tw && sp.tandem_ann_weight > 0)
+        render_loss(*m.fine, w.sf, w.gx, w.gd, w.gt.data(), m.white_bkgd, scale * sp.tandem_ann_weight, &w.gf,
+                    &w.gf.alpha, w.lw_ann);
       w.loss_f = render_loss(*m.fine, w.sf, w.gx, w.gd, w.gt.data(), m.white_bkgd, scale, &w.gf, &w.gf.alpha, w.lw,
                              tw ? &*tw : nullptr);
       w.samples_f = w.sf.size();
@@ -636,7 +643,7 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
   if (!unfold.is_null()) prov["unfold_feature"] = unfold;
   if (tandem)
     prov["tandem"] = {{"T", tandem->T}, {"coding", sp.coding}, {"input_layer", sp.input_layer},
-                      {"lambda_x", tandem->lambda_x}, {"lambda_d", tandem->lambda_d},
+                      {"lambda_x", tandem->lambda_x}, {"lambda_d", tandem->lambda_d}, {"ann_weight", sp.tandem_ann_weight},
                       {"method", "tandem learning: SNN forward, QCFS straight-through backward at the SNN's activations"}};
   if (data.has_val) {
     if (sp.progress) fmt::print(stderr, "evaluating {} val views...\n", sp.eval_views < 0 ? data.val.size() : sp.eval_views);
