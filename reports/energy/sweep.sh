@@ -26,11 +26,18 @@ POINTS=(
   "golden_default_qcfs32|spheres_qcfs32|--T 32 --coding deterministic --seed 0|default"
   "golden_large_qcfs32|spheres_qcfs32|--T 32 --coding deterministic --seed 0|large"
   "golden_default_qcfs32p99_T128_ets32|spheres_qcfs32_p99|--T 128 --t-temp 32 --coding deterministic --seed 0|default"
+  "golden_default_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default"
+  "golden_large_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large"
+  "golden_default_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default"
+  "golden_large_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|large"
 )
 # The measured rows: the demo's crop through systemc, checked bit for bit against golden.
 SC_POINTS=(
   "sc_default_crop|spheres|--T 256 --t-temp 16|default"
   "sc_large_crop|spheres|--T 256 --t-temp 16|large"
+  "sc_default_crop_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default"
+  "sc_default_tb_crop_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default_tb"
+  "sc_default_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default"
 )
 want=("$@")
 for p in "${POINTS[@]}" "${SC_POINTS[@]}"; do
@@ -42,7 +49,7 @@ for p in "${POINTS[@]}" "${SC_POINTS[@]}"; do
   snn=$WORK/$key.snn.safetensors prog=$WORK/${name#golden_}.snp
   be=golden flags=(--views 0 --packet-rays 16 --threads "$THREADS" $G)
   if [[ $name == sc_* ]]; then
-    prog=$WORK/sc_$arch.snp be=systemc flags=(--views 0 --crop 48,48,4,4 --packet-rays 8 --compare-golden)
+    prog=$WORK/$name.snp be=systemc flags=(--views 0 --crop 48,48,4,4 --packet-rays 8 --compare-golden)
   fi
   # shellcheck disable=SC2086
   [ -s "$snn" ] || "$BIN" convert --model "$M/$model.safetensors" --data "$DATA" --out "$snn" $conv --calib-rays 512 \

@@ -390,7 +390,7 @@ ReportOutput build_report(const std::string& in_dir, const std::string& out_dir,
           "Energies of the rendered samples scaled to one full frame (× frame pixels / rendered rays); nJ per "
           "evaluated sample beside ICARUS's {} nJ/sample (40 nm, TOG 2022). Time: the measured cycles (systemc, rtl), "
           "else the dataflow model's event estimate (golden). EDP = energy × latency per frame. `time_batched` columns "
-          "are the dataflow model's best (W, B): an analytic estimate whose counts equal SystemC's time_batched execution (cycles estimated; the RTL runs only event).",
+          "are the dataflow model's best (W, B): an analytic estimate whose counts equal SystemC's time_batched execution (cycles estimated; SystemC and the RTL execute time_batched cycle-equal to each other).",
           kIcarusNjPerSample));
       std::vector<std::vector<std::string>> rows, brk, sens, tb, be;
       for (const json* rp : ar) {

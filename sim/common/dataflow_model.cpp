@@ -247,7 +247,7 @@ json dataflow_report(const DataflowTally& t, const Counters& c, const isa::Progr
                      const std::vector<uint64_t>& spn) {
   json j;
   const ArchEnergy ae = ann_arch_energy(p, spn, ann, at);
-  j["label"] = "analytic model (sim/common/dataflow_model): counts equal to SystemC's time_batched execution for batches within one hardware packet, cycles estimated; the RTL runs only event";
+  j["label"] = "analytic model (sim/common/dataflow_model): counts equal to SystemC's time_batched execution for batches within one hardware packet, cycles estimated (SystemC and the RTL execute time_batched cycle-equal to each other)";
   j["arch"] = snn.name;
   j["ann_arch"] = ann.name;
   j["ann_j"] = ae.total_j;
