@@ -326,13 +326,7 @@ TEST(RtlMachine, ThresholdExactlyAndHandCountedCycles) {
 // the row's beat), two adds, two updates (a push each), TbWb 1, drain to cycle 10; LAYER 1 (OUT,
 // two rows of two adds): 1 + 1 + 4 + 2 + 1 = 9. 29 cycles with the issue cycles.
 TEST(RtlMachine, TimeBatchedWindowByHand) {
-  isa::Program p = test::hand_program(2, 2);
-  p.meta["T"] = 2;
-  p.meta["t_temp"] = 2;
-  isa::LoopSchedule s;
-  s.window = 2;
-  s.batch = 1;
-  p = isa::reschedule(p, s);
+  const isa::Program p = test::hand_window_program();
   const sim::FixedBatch b = test::one_sample();
   sim::GoldenBackend g(p);
   const sim::BackendResult want = g.run_fixed(b);

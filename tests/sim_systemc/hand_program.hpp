@@ -5,6 +5,7 @@
 #include "arch/src/spec.hpp"
 #include "compiler/isa/numerics.hpp"
 #include "compiler/isa/program.hpp"
+#include "compiler/isa/random_program.hpp"
 #include "sim/common/quantize_inputs.hpp"
 
 namespace spikenerf::test {
@@ -58,6 +59,18 @@ inline isa::Program hand_program(uint32_t n_if, uint32_t n_fire) {
   p.meta["nets"] = nlohmann::json::array(
       {{{"n_inputs", 1}, {"outputs", {{"sigma", {1, 0}}, {"rgb", {1, 1}}}}, {"groups", nlohmann::json::array()}}});
   return p;
+}
+
+// The hand program (n_if = n_fire = 2) with T = T_temp = 2 in one window W = 2, B = 1: the
+// program of the time_batched hand counts (SystemcCycles / RtlMachine.TimeBatchedWindowByHand).
+inline isa::Program hand_window_program() {
+  isa::Program p = hand_program(2, 2);
+  p.meta["T"] = 2;
+  p.meta["t_temp"] = 2;
+  isa::LoopSchedule s;
+  s.window = 2;
+  s.batch = 1;
+  return isa::reschedule(p, s);
 }
 
 // One sample whose single input spikes at t = 1 (rate 1 − 2^−31; checked via input_spikes).

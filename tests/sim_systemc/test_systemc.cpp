@@ -295,13 +295,7 @@ TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
 // program (one input, n_if = 2 IF neurons that fire with the input, 4 OUT) with T = 2 in one
 // window W = 2, one sample, on the one-core tiny arch (wf = 1, vm = 1, H = 1).
 TEST(SystemcCycles, TimeBatchedWindowByHand) {
-  isa::Program p = hand_program(2, 2);
-  p.meta["T"] = 2;
-  p.meta["t_temp"] = 2;
-  isa::LoopSchedule s;
-  s.window = 2;
-  s.batch = 1;
-  p = isa::reschedule(p, s);
+  const isa::Program p = spikenerf::test::hand_window_program();
   const FixedBatch b = one_sample();
   GoldenBackend gold(p);
   const BackendResult want = gold.run_fixed(b);
