@@ -300,6 +300,7 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
       sim::DataflowGrid g;
       if (!F.df_windows.empty()) g.windows = F.df_windows;
       if (!F.df_batches.empty()) g.batches = F.df_batches;
+      g.parallel_steps = arch::load_arch_named(F.arch).time_batch.parallel_steps;  // 1 without it
       tally.emplace(*prog, g);
     }
     const bool single = be == "systemc" || be == "rtl";

@@ -160,7 +160,15 @@ ArchSpec parse_arch(const std::string& text, const std::string& name) {
       a.time_batch.sample_batch = static_cast<uint32_t>(tb.count("sample_batch", 1, 8191));
       a.time_batch.psum_entries = static_cast<uint32_t>(tb.count("psum_entries", 1, 1 << 16));
       a.time_batch.spike_buffer_bytes = tb.size_bytes("spike_buffer");
+      if (tb.has("parallel_steps"))
+        a.time_batch.parallel_steps = static_cast<uint32_t>(tb.count("parallel_steps", 1, a.time_batch.time_window));
       tb.done();
+      // One cycle's P updates write their spikes into the FIFO at once (docs/architecture.md,
+      // "Parallel steps").
+      if (a.spike_fifo.depth < uint64_t{a.lanes_per_core} * a.time_batch.parallel_steps)
+        fail("{}: spike_fifo.depth: {} is smaller than lanes_per_core × time_batch.parallel_steps ({}); one cycle's "
+             "spikes must fit",
+             name, a.spike_fifo.depth, uint64_t{a.lanes_per_core} * a.time_batch.parallel_steps);
     } else if (r.has("time_batch")) {
       fail("{}: time_batch: only valid with dataflow: time_batched", name);
     }
@@ -231,6 +239,8 @@ std::string canonical_text(const ArchSpec& a) {
       n("time_batch.sample_batch", a.time_batch.sample_batch);
       n("time_batch.psum_entries", a.time_batch.psum_entries);
       n("time_batch.spike_buffer_bytes", a.time_batch.spike_buffer_bytes);
+      // P = 1 is today's machine: no line, so its hash stays.
+      if (a.time_batch.parallel_steps > 1) n("time_batch.parallel_steps", a.time_batch.parallel_steps);
     }
   } else {
     n("mac_array.rows", a.mac_array->rows);

@@ -63,6 +63,11 @@ struct TimeBatchSpec {
   uint32_t sample_batch = 1;  // B: samples sharing one weight-row chunk load
   uint32_t psum_entries = 1;  // 32-bit psum registers per lane (needs W·B)
   uint64_t spike_buffer_bytes = 0;  // spike-vector memory (needs W × the packet's vectors of one step)
+  // P: adders and neuron-update units per lane, one per window slot of a group of P
+  // consecutive slots (Parallel Time Batching): a row's adds for the P steps of one sample land
+  // in one cycle, and one sample's P updates run in one cycle (docs/architecture.md,
+  // "Parallel steps"). 1..W; optional, 1 (absent) is the machine without it.
+  uint32_t parallel_steps = 1;
 };
 
 struct MacArraySpec {

@@ -29,22 +29,26 @@ DataflowTally::DataflowTally(const isa::Program& p, DataflowGrid g) : prog_(&p),
     if (w == 0) fail("dataflow model: a time window must be ≥ 1");
   for (uint32_t b : grid_.batches)
     if (b == 0) fail("dataflow model: a sample batch must be ≥ 1");
+  if (grid_.parallel_steps == 0) fail("dataflow model: parallel steps must be ≥ 1");
   nets_.resize(p.nets.size());
   for (size_t k = 0; k < p.nets.size(); ++k) {
     nets_[k].resize(p.nets[k].layers.size());
-    for (auto& l : nets_[k]) l.unique_rows = l.batch_windows = l.sample_windows = std::vector<uint64_t>(grid_.size(), 0);
+    for (auto& l : nets_[k])
+      l.unique_rows = l.batch_windows = l.sample_windows = l.row_groups = l.sample_groups =
+          std::vector<uint64_t>(grid_.size(), 0);
   }
 }
 
 namespace {
 // Window id of every step 0..t_max for window W: windows start at t = 1 and after every ETS.
-std::vector<uint32_t> window_ids(const SpikeTrace& tr, uint32_t W) {
+// With P < W: the id of the step's group of P slots within its window (the last one shorter).
+std::vector<uint32_t> window_ids(const SpikeTrace& tr, uint32_t W, uint32_t P) {
   std::vector<uint32_t> id(tr.t_max() + 1, 0);
   uint32_t cur = 0, start = 1;
   for (uint32_t t = 1; t <= tr.t_max(); ++t) {
     const bool after_ets = std::find(tr.boundaries().begin(), tr.boundaries().end(), t - 1) != tr.boundaries().end();
     if (after_ets) start = t;
-    if (t == 1 || after_ets || (t - start) % W == 0) ++cur;
+    if (t == 1 || after_ets || (t - start) % W % P == 0) ++cur;
     id[t] = cur;
   }
   return id;
@@ -77,20 +81,32 @@ void DataflowTally::add_packet(size_t net, const SpikeTrace& tr) {
   std::vector<uint64_t> acc(words);
   for (size_t l = 0; l < L; ++l) {
     auto& a = add[l];
-    a.unique_rows = a.batch_windows = a.sample_windows = std::vector<uint64_t>(grid_.size(), 0);
+    a.unique_rows = a.batch_windows = a.sample_windows = a.row_groups = a.sample_groups =
+        std::vector<uint64_t>(grid_.size(), 0);
     const uint32_t rows = tr.rows(static_cast<uint32_t>(l));
     for (int p = 0; p < P; ++p) {
       a.layer_steps += popcount(tr.ran_bits(static_cast<uint32_t>(l), p), words);
       for (uint32_t r = 0; r < rows; ++r) a.spike_events += popcount(tr.row_bits(static_cast<uint32_t>(l), p, r), words);
     }
     // The OR over a batch is shared by every window length.
-    std::vector<std::vector<uint32_t>> ids;
-    for (uint32_t W : grid_.windows) ids.push_back(window_ids(tr, W));
+    std::vector<std::vector<uint32_t>> ids, gids;
+    for (uint32_t W : grid_.windows) {
+      ids.push_back(window_ids(tr, W, W));
+      gids.push_back(window_ids(tr, W, std::min(W, grid_.parallel_steps)));
+    }
     const size_t nb = grid_.batches.size();
     for (size_t wi = 0; wi < ids.size(); ++wi) {
-      uint64_t sw = 0;
-      for (int p = 0; p < P; ++p) sw += windows_hit(tr.ran_bits(static_cast<uint32_t>(l), p), words, ids[wi]);
-      for (size_t bi = 0; bi < nb; ++bi) a.sample_windows[wi * nb + bi] = sw;
+      uint64_t sw = 0, sg = 0, rg = 0;
+      for (int p = 0; p < P; ++p) {
+        sw += windows_hit(tr.ran_bits(static_cast<uint32_t>(l), p), words, ids[wi]);
+        sg += windows_hit(tr.ran_bits(static_cast<uint32_t>(l), p), words, gids[wi]);
+        for (uint32_t r = 0; r < rows; ++r) rg += windows_hit(tr.row_bits(static_cast<uint32_t>(l), p, r), words, gids[wi]);
+      }
+      for (size_t bi = 0; bi < nb; ++bi) {
+        a.sample_windows[wi * nb + bi] = sw;
+        a.sample_groups[wi * nb + bi] = sg;
+        a.row_groups[wi * nb + bi] = rg;
+      }
     }
     for (size_t bi = 0; bi < nb; ++bi) {
       const int B = static_cast<int>(grid_.batches[bi]);
@@ -121,6 +137,8 @@ void DataflowTally::add_packet(size_t net, const SpikeTrace& tr) {
       d.unique_rows[g] += add[l].unique_rows[g];
       d.batch_windows[g] += add[l].batch_windows[g];
       d.sample_windows[g] += add[l].sample_windows[g];
+      d.row_groups[g] += add[l].row_groups[g];
+      d.sample_groups[g] += add[l].sample_groups[g];
     }
   }
 }
@@ -139,6 +157,8 @@ void DataflowTally::merge(const DataflowTally& o) {
         d.unique_rows[g] += s.unique_rows[g];
         d.batch_windows[g] += s.batch_windows[g];
         d.sample_windows[g] += s.sample_windows[g];
+        d.row_groups[g] += s.row_groups[g];
+        d.sample_groups[g] += s.sample_groups[g];
       }
     }
 }
@@ -172,7 +192,7 @@ uint64_t dataflow_cycles(const DataflowTally& t, size_t g, Dataflow df, const Co
       if (df == Dataflow::EVENT)
         cyc += ch * (x.layer_steps * (1 + tm.vm) + x.spike_events * tm.wf);
       else
-        cyc += ch * (std::max(x.unique_rows[g] * tm.wf, x.spike_events) + x.layer_steps * 2);
+        cyc += ch * (std::max(x.unique_rows[g] * tm.wf, x.row_groups[g]) + x.sample_groups[g] * 2);
     }
     instr = std::max<uint64_t>(instr, uint64_t{t.t_max()} * (net.layers.size() + 2) + 4);
     cyc += c.sample_steps / std::max<size_t>(p.nets.size(), 1) * ((net.consts.n_inputs + a.encoder.lanes - 1) / a.encoder.lanes);

@@ -62,6 +62,8 @@ class SpikeTrace {
 
 struct DataflowGrid {
   std::vector<uint32_t> windows = {1}, batches = {1};
+  // P of the time_batched points (the arch's time_batch.parallel_steps), min(P, W) per window.
+  uint32_t parallel_steps = 1;
   size_t size() const { return windows.size() * batches.size(); }
 };
 
@@ -73,6 +75,10 @@ struct LayerTally {
   std::vector<uint64_t> unique_rows;     // Σ over (batch, window) of rows that spiked at least once
   std::vector<uint64_t> batch_windows;   // (batch, window) pairs in which the layer ran
   std::vector<uint64_t> sample_windows;  // (sample, window) pairs in which the layer ran
+  // With P parallel steps a window's slots form groups of min(P, W) (docs/architecture.md,
+  // "Parallel steps"): (row, sample, group) with a spike (a row's add cycles; the spikes for
+  // P = 1), and (sample, group) in which the layer ran (the update cycles; layer_steps for P = 1).
+  std::vector<uint64_t> row_groups, sample_groups;
 };
 
 class DataflowTally {
@@ -104,9 +110,10 @@ SnnAccesses dataflow_accesses(const DataflowTally& t, size_t grid_index, Dataflo
                               const isa::Program& p, const arch::ArchSpec& a);
 // Core-critical-path cycle estimate (docs/architecture.md, cycle model v1 without FIFO
 // stalls): event Σ chunks_0 · (steps · (1 + vm) + n_spk · wf); time_batched chunks_0 ·
-// (max(unique rows · wf, n_spk) + steps · 2) (psum write-back and vmem register update per
-// step, the loads overlapped with the adds); both plus ENC and ETS cycles and one issue cycle
-// per instruction of every packet.
+// (max(unique rows · wf, row groups) + sample groups · 2) (psum write-back and vmem register
+// update per update cycle, the loads overlapped with the adds; with P = 1 the row groups are
+// n_spk and the sample groups the steps); both plus ENC and ETS cycles and one issue cycle per
+// instruction of every packet.
 uint64_t dataflow_cycles(const DataflowTally& t, size_t grid_index, Dataflow df, const Counters& c,
                          const isa::Program& p, const arch::ArchSpec& a);
 

@@ -126,8 +126,10 @@ void NeuronCore::compute(size_t p, uint32_t k) {
 
 // docs/architecture.md, "Dataflows": batch i of a time_batched window. Each (step, sample)
 // forms its exact psum as in the event order; the weight chunk of a row is read once for the
-// batch's window, the membranes once per sample; the updates run step-major, so each sample's
-// steps apply in order.
+// batch's window, the membranes once per sample. With P parallel steps ("Parallel steps") the
+// window's slots form groups of P: a row's adds for one (sample, group) land in one cycle, and
+// the updates run group-major, one (sample, group) per cycle with its steps in order, so each
+// sample's steps apply in order.
 void NeuronCore::compute_tb(size_t i) {
   const isa::Network& net = *m_.cfg.net;
   const isa::LayerDesc& d = net.layers[layer_];
@@ -136,20 +138,25 @@ void NeuronCore::compute_tb(size_t i) {
   if (c.ac_per_layer.size() < net.layers.size()) c.ac_per_layer.resize(net.layers.size(), 0);
   if (c.spikes_per_layer.size() < net.layers.size()) c.spikes_per_layer.resize(net.layers.size(), 0);
   const Item bt = items_[i];  // p = offset into batch_samples_, k = its count
+  const uint32_t P = std::min(m_.cfg.tm.par, win_n_), G = static_cast<uint32_t>(ceil_div(win_n_, P));
   const uint64_t S = bt.k, Q = S * win_n_;
   rows_.assign(d.fan_in(), 0);
   const bool via_router = !m_.cfg.skip_idle;
   std::vector<std::vector<uint32_t>> ids(via_router ? slice_.chunks : 0);
-  std::vector<std::vector<uint32_t>> fired(slice_.chunks, std::vector<uint32_t>(Q, 0));
+  std::vector<std::vector<uint32_t>> fired(slice_.chunks, std::vector<uint32_t>(S * G, 0));
   std::vector<uint32_t> f(slice_.chunks);
-  uint64_t n_spk = 0, u = 0;
-  for (uint32_t k = 0; k < win_n_; ++k)
+  uint64_t n_spk = 0, adds = 0, u = 0;
+  for (uint32_t g = 0; g < G; ++g)
     for (uint64_t j = 0; j < S; ++j, ++u) {
       const size_t p = batch_samples_[bt.p + j];
-      n_spk += accumulate(p, k, &rows_);
-      std::fill(f.begin(), f.end(), 0u);
-      update(p, k, f.data(), via_router ? &ids : nullptr);
-      for (uint32_t ch = 0; ch < slice_.chunks; ++ch) fired[ch][u] = f[ch];
+      grp_.assign(d.fan_in(), 0);
+      for (uint32_t k = g * P; k < std::min(win_n_, (g + 1) * P); ++k) {
+        n_spk += accumulate(p, k, &grp_);
+        std::fill(f.begin(), f.end(), 0u);
+        update(p, k, f.data(), via_router ? &ids : nullptr);
+        for (uint32_t ch = 0; ch < slice_.chunks; ++ch) fired[ch][u] += f[ch];
+      }
+      for (size_t r = 0; r < grp_.size(); ++r) adds += grp_[r], rows_[r] |= grp_[r];
     }
   uint64_t U = 0;
   for (uint8_t r : rows_) U += r;
@@ -170,7 +177,7 @@ void NeuronCore::compute_tb(size_t i) {
   pushes_.clear();
   fired_.assign(slice_.chunks, 0);
   for (uint32_t ch = 0; ch < slice_.chunks; ++ch) {
-    tb_chunk_pushes(S, U, n_spk, fired[ch], m_.cfg.tm, pushes_);
+    tb_chunk_pushes(S, U, adds, fired[ch], m_.cfg.tm, pushes_);
     for (uint32_t x : fired[ch]) fired_[ch] += x;
   }
   ids_.clear();

@@ -70,7 +70,7 @@ class NeuronCore : public ClockedModule {
   std::vector<Push> pushes_;       // time_batched: the step's FIFO pushes
   size_t push_i_ = 0;
   uint64_t item_left_ = 0;
-  std::vector<uint8_t> rows_;
+  std::vector<uint8_t> rows_, grp_;  // rows spiking in the batch's window; in one (sample, slot group)
   uint64_t tb_weight_fetch_ = 0;
   uint64_t fin_value_ = 0;
   CoreSlice slice_;

@@ -15,6 +15,7 @@ Timing make_timing(const arch::ArchSpec& a) {
   t.w_beat_bits = a.weight_sram.width_bits * a.weight_sram.banks;
   t.vmem_ports = a.vmem_sram.ports;
   t.hop_cycles = a.router.hop_cycles;
+  t.par = a.dataflow == arch::Dataflow::TIME_BATCHED ? a.time_batch.parallel_steps : 1;
   t.hops.assign(a.cores, 1);
   for (uint32_t c = 0; c < a.cores; ++c) t.hops[c] = arch::broadcast_hops_from(a.router.topology, a.cores, c);
   t.wf = static_cast<uint32_t>(ceil_div(t.w_row_bits, t.w_beat_bits));
@@ -65,9 +66,9 @@ CoreStep core_step(uint64_t n_spk, const std::vector<uint32_t>& f, const Timing&
   return r;
 }
 
-void tb_chunk_pushes(uint64_t S, uint64_t U, uint64_t n_spk, const std::vector<uint32_t>& fired, const Timing& tm,
+void tb_chunk_pushes(uint64_t S, uint64_t U, uint64_t adds, const std::vector<uint32_t>& fired, const Timing& tm,
                      std::vector<Push>& out) {
-  const uint64_t rows = U * tm.wf + n_spk - U;  // U ≤ n_spk: a row with a spike has an add
+  const uint64_t rows = U * tm.wf + adds - U;  // U ≤ adds: a row with a spike has an add
   for (size_t u = 0; u < fired.size(); ++u) out.push_back({u == 0 ? 1 + S + rows + 1 : 1, fired[u]});
   out.push_back({S, 0});
 }

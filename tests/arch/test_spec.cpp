@@ -118,8 +118,31 @@ TEST(ArchSpec, Dataflow) {
   expect_reject(replace(tb, "psum_entries: 32, ", ""), "time_batch.psum_entries: missing");
 }
 
+// issue 14, parallel steps: P adders and update units per lane, 1..W; absent (or 1) adds no
+// canonical line, so today's time_batched configs keep their hash.
+TEST(ArchSpec, ParallelSteps) {
+  const std::string tb = std::string(kGood) +
+                         "dataflow: time_batched\ntime_batch: {time_window: 4, sample_batch: 8, psum_entries: 32, "
+                         "spike_buffer: 64 KiB}\n";
+  const ArchSpec a = parse_arch(tb, "x.yaml");
+  EXPECT_EQ(a.time_batch.parallel_steps, 1u);
+  const std::string one = replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 1");
+  EXPECT_EQ(canonical_text(parse_arch(one, "x.yaml")), canonical_text(a));
+  EXPECT_EQ(canonical_text(a).find("parallel_steps"), std::string::npos);
+  const ArchSpec p2 = parse_arch(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 2"), "x.yaml");
+  EXPECT_EQ(p2.time_batch.parallel_steps, 2u);
+  EXPECT_NE(arch_hash(p2), arch_hash(a));
+  expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 5"),
+                "time_batch.parallel_steps: 5 is out of range [1, 4]");
+  expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 0"),
+                "time_batch.parallel_steps: 0 is out of range [1, 4]");
+  // kGood: 4 lanes, a FIFO of 8: P = 3 would write 12 spikes in one cycle.
+  expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 3"),
+                "spike_fifo.depth: 8 is smaller than lanes_per_core × time_batch.parallel_steps (12)");
+}
+
 TEST(ArchSpec, ShippedConfigsLoad) {
-  for (const char* n : {"default", "small", "large", "default_tb", "ann_baseline", "ann_default", "ann_large"}) {
+  for (const char* n : {"default", "small", "large", "default_tb", "default_ptb", "ann_baseline", "ann_default", "ann_large"}) {
     const ArchSpec a = load_arch_named(n);
     EXPECT_EQ(a.name, n);
     EXPECT_NO_THROW(load_energy_named(a.tech_node)) << n;

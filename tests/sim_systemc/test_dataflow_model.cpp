@@ -7,6 +7,7 @@
 #include "sim/common/quantize_inputs.hpp"
 #include "sim/golden/golden_backend.hpp"
 #include "sim/systemc/systemc_backend.hpp"
+#include "tests/sim_systemc/hand_program.hpp"
 
 #include <gtest/gtest.h>
 
@@ -84,8 +85,9 @@ TEST(DataflowModel, EventCountsEqualSystemcCounters) {
 // Issue 14: the time_batched counts the model derives from the event run's trace equal the
 // counters systemc measures running the program rescheduled for that window and batch; priced,
 // the memory and register terms agree.
+// With parallel steps (P = 1 + seed mod W on the arch, "Parallel steps") the counts are the same.
 TEST(DataflowModel, TimeBatchedCountsEqualSystemcCounters) {
-  const arch::ArchSpec a = arch::load_arch_named("default");
+  const arch::ArchSpec a0 = arch::load_arch_named("default");
   const arch::EnergyTable t = arch::load_energy_named("45nm");
   uint64_t saved = 0;
   for (uint64_t seed = 1; seed <= 40; ++seed) {
@@ -93,7 +95,12 @@ TEST(DataflowModel, TimeBatchedCountsEqualSystemcCounters) {
     isa::LoopSchedule s;
     s.window = 1 + static_cast<uint32_t>(seed % 5);
     s.batch = 1 + static_cast<uint32_t>(seed % 3);
+    arch::ArchSpec a = a0;
+    a.dataflow = arch::Dataflow::TIME_BATCHED;
+    a.time_batch = {s.window, s.batch, s.window * s.batch, uint64_t{1} << 30, 1 + static_cast<uint32_t>(seed % s.window)};
+    a.spike_fifo.depth = std::max(a.spike_fifo.depth, a.lanes_per_core * a.time_batch.parallel_steps);
     DataflowGrid g;
+    g.parallel_steps = a.time_batch.parallel_steps;
     g.windows = {s.window};
     g.batches = {s.batch};
     const auto tr = traced(seed, a, g);
@@ -124,4 +131,36 @@ TEST(DataflowModel, TimeBatchedCountsEqualSystemcCounters) {
     saved += ev.counters.weight_reads - c.weight_reads;
   }
   EXPECT_GT(saved, 0u);
+}
+
+// The parallel-steps tallies by hand (docs/architecture.md, "Parallel steps"): the hand
+// program's layer 0 (one input row), one sample, T = 4 in one window W = 4; the input spikes
+// at t = 1, 2, 3 and the layer runs at t = 1..4. Groups of P slots: P = 1 {1}{2}{3}{4},
+// P = 2 {1,2}{3,4}, P = 3 {1,2,3}{4}, P = 4 {1..4}; with an ETS after t = 2 the windows are {1,2}{3,4} and P = 4
+// is clipped to each.
+TEST(DataflowModel, ParallelStepGroupsByHand) {
+  const isa::Program p = spikenerf::test::hand_program(1, 1);
+  struct Want {
+    uint32_t P;
+    bool ets;
+    uint64_t row_groups, sample_groups;
+  };
+  for (const Want w : {Want{1, false, 3, 4}, Want{2, false, 2, 2}, Want{4, false, 1, 1}, Want{3, false, 1, 2},
+                       Want{4, true, 2, 2}, Want{1, true, 3, 4}}) {
+    SCOPED_TRACE("P " + std::to_string(w.P) + (w.ets ? " ets" : ""));
+    DataflowGrid g;
+    g.windows = {4};
+    g.parallel_steps = w.P;
+    DataflowTally tally(p, g);
+    SpikeTrace tr;
+    tr.reset(p.nets[0], 1, 4);
+    for (uint32_t t = 1; t <= 4; ++t) tr.ran(0, 0, t);
+    for (uint32_t t = 1; t <= 3; ++t) tr.spike(0, 0, 0, t);
+    if (w.ets) tr.boundary(2);
+    tally.add_packet(0, tr);
+    const LayerTally& L = tally.layers()[0][0];
+    EXPECT_EQ(L.spike_events, 3u);
+    EXPECT_EQ(L.row_groups[0], w.row_groups);
+    EXPECT_EQ(L.sample_groups[0], w.sample_groups);
+  }
 }

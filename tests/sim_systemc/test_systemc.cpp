@@ -187,9 +187,17 @@ struct Case {
   BackendResult want, got, ticked;
   bool ok = true;
 };
-Case run_case(isa::Program p, uint64_t seed, std::mt19937_64& g) {
+// par > 1: the arch gets `window` × `batch` time batching with par parallel steps (and a
+// FIFO that holds one cycle's spikes).
+Case run_case(isa::Program p, uint64_t seed, std::mt19937_64& g, uint32_t par = 1, uint32_t window = 1,
+              uint32_t batch = 1) {
   Case r;
   r.a = random_arch(g);
+  if (par > 1) {
+    r.a.dataflow = arch::Dataflow::TIME_BATCHED;
+    r.a.time_batch = {window, batch, window * batch, uint64_t{1} << 30, par};
+    r.a.spike_fifo.depth = std::max(r.a.spike_fifo.depth, r.a.lanes_per_core * par);
+  }
   p.arch_hash = arch::arch_hash(r.a);
   const int net = static_cast<int>(g() % p.nets.size());
   const int rays = 1 + static_cast<int>(g() % 3), spr = 1 + static_cast<int>(g() % 5);
@@ -255,15 +263,19 @@ TEST(SystemcProperty, BitIdenticalToGolden) {
 // orders (docs/isa.md, "Windows") run bit-exact to golden in both modes, the two modes
 // cycle-equal (with the cores' stepped-vs-closed-form check), and, when the batch is one
 // hardware packet (the reuse counts are per packet), every dataflow counter equal to golden's.
+// With parallel steps (docs/architecture.md, "Parallel steps"): two thirds of the cases draw
+// P in 2..W (from their own generator, so the cases of P = 1 are those of before).
 TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
-  int cases = 0, one_packet = 0;
+  int cases = 0, one_packet = 0, parallel = 0;
   uint64_t saved = 0;
   for (uint64_t seed = 1; cases < 60; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
-    std::mt19937_64 g(seed * 0x2545F4914F6CDD1Dull);
+    std::mt19937_64 g(seed * 0x2545F4914F6CDD1Dull), gp(seed);
     const isa::Program e = isa::random_program(seed);
     const isa::LoopSchedule s = isa::random_schedule(g, e, 5, 4);
-    const Case k = run_case(isa::reschedule(e, s), seed, g);
+    const uint32_t par = s.window > 1 && gp() % 3 ? 2 + static_cast<uint32_t>(gp() % (s.window - 1)) : 1;
+    parallel += par > 1;
+    const Case k = run_case(isa::reschedule(e, s), seed, g, par, s.window, s.batch);
     if (!k.ok) return;
     const arch::ArchSpec& a = k.a;
     const BackendResult &want = k.want, &got = k.got, &ticked = k.ticked;
@@ -288,6 +300,7 @@ TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
     ++cases;
   }
   EXPECT_GE(one_packet, 20);
+  EXPECT_GE(parallel, 20);
   EXPECT_GT(saved, 0u);
 }
 
@@ -314,5 +327,35 @@ TEST(SystemcCycles, TimeBatchedWindowByHand) {
     EXPECT_EQ(r.counters.weight_reads, 1u * 2 + 2u * 4);  // one row for layer 0, two for layer 1
     EXPECT_EQ(r.counters.vmem_reads, 2u + 4u);             // once per neuron for the window
     EXPECT_EQ(r.counters.reuse.at("bias_reads"), 2u + 4u);
+  }
+}
+
+// The same window with P = 2 parallel steps (docs/architecture.md, "Parallel steps"): one slot
+// group, so a row's adds for the sample's two steps land in one cycle and its two updates in
+// one cycle (the FIFO of the tiny arch, 8, holds lanes × P = 8 spikes).
+TEST(SystemcCycles, ParallelStepsWindowByHand) {
+  const isa::Program p = spikenerf::test::hand_window_program();
+  const FixedBatch b = one_sample();
+  GoldenBackend gold(p);
+  const BackendResult want = gold.run_fixed(b);
+  arch::ArchSpec a = tiny_arch();
+  a.dataflow = arch::Dataflow::TIME_BATCHED;
+  a.time_batch = {2, 1, 2, 4096, 2};
+  for (bool skip : {true, false}) {
+    SCOPED_TRACE(skip ? "idle skipping" : "cycle-stepped");
+    const BackendResult r = run_sc(p, a, b, skip);
+    EXPECT_EQ(r.raw, want.raw);
+    // LAYER 0 (tb): S = 1, U = 1 row, one add cycle (both steps in one group). Pushes:
+    // 1 + S + (U·wf + adds − U) + 1 = 4 cycles then both steps' 4 spikes (occ 4, last pop
+    // 4 + 4 = 8); the write-back, 1 cycle: T = 5, the last spike leaves the link at 8 + H = 9.
+    // LAYER 1 (tb, OUT): U = 2 rows, 2 add cycles: 1 + 1 + (2 + 2 − 2) + 1 = 5, + 1 = 6.
+    // CLR 1, SETT 1, WIN 1, ENC 1 + 2, LAYER 0 1 + 9, LAYER 1 1 + 6, LOOP 1, HALT 1 = 25.
+    EXPECT_EQ(r.counters.cycles, 25u);
+    EXPECT_EQ(r.counters.stalls.at("spike_drain"), 4u);
+    EXPECT_EQ(r.counters.busy.at("core0"), 9u + 6u);
+    // The accesses do not depend on P.
+    EXPECT_EQ(r.counters.weight_reads, 1u * 2 + 2u * 4);
+    EXPECT_EQ(r.counters.vmem_reads, 2u + 4u);
+    EXPECT_EQ(r.counters.ac, want.counters.ac);
   }
 }
