@@ -15,7 +15,7 @@ G="--dataflow-windows 1,2,4,8,16,32,64 --dataflow-batches 1,2,4,8,16"
 M=$ROOT/workloads/models
 mkdir -p "$WORK" "$IN"
 [ -s "$DATA/transforms_test.json" ] || "$BIN" scene --name spheres --out "$DATA" --res 100 > "$WORK/scene.log"
-# name | ANN model | convert flags | arch
+# name | ANN model | convert flags | arch [| ANN arch, default the iso-area partner `iso`]
 POINTS=(
   "golden_default_qcfs32_T128_ets32|spheres_qcfs32|--T 128 --t-temp 32 --coding deterministic --seed 0|default"
   "golden_large_qcfs32_T128_ets32|spheres_qcfs32|--T 128 --t-temp 32 --coding deterministic --seed 0|large"
@@ -30,6 +30,10 @@ POINTS=(
   "golden_large_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large"
   "golden_default_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default"
   "golden_large_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|large"
+  # Parallel steps (docs/architecture.md, "Parallel steps"): the best point on default/large +
+  # time_batched W 16, B 4, P 16; the ANN is the base config's partner (no ptb pair exists).
+  "golden_default_ptb_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default_ptb|ann_default"
+  "golden_large_ptb_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large_ptb|ann_large"
 )
 # The measured rows: the demo's crop through systemc, checked bit for bit against golden.
 SC_POINTS=(
@@ -38,10 +42,13 @@ SC_POINTS=(
   "sc_default_crop_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default"
   "sc_default_tb_crop_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default_tb"
   "sc_default_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default"
+  "sc_default_ptb_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default_ptb|ann_default"
+  "sc_large_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large"
+  "sc_large_ptb_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large_ptb|ann_large"
 )
 want=("$@")
 for p in "${POINTS[@]}" "${SC_POINTS[@]}"; do
-  IFS='|' read -r name model conv arch <<< "$p"
+  IFS='|' read -r name model conv arch ann_arch <<< "$p"
   if [ ${#want[@]} -gt 0 ] && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
   out=$IN/$name.json
   if [ -s "$out" ] && [ -z "${FORCE:-}" ]; then echo "sweep: $name kept"; continue; fi
@@ -59,7 +66,7 @@ for p in "${POINTS[@]}" "${SC_POINTS[@]}"; do
   s0=$(date +%s)
   # shellcheck disable=SC2086
   nice -n 10 "$BIN" render --backend "$be" --program "$prog" --ann "$M/$model.safetensors" --arch "$arch" \
-      --data "$DATA" --split test "${flags[@]}" --report "$out.tmp" --no-images --quiet
+      --ann-arch "${ann_arch:-iso}" --data "$DATA" --split test "${flags[@]}" --report "$out.tmp" --no-images --quiet
   mv "$out.tmp" "$out"
   [[ $name == sc_* ]] && { echo "sweep: $name done in $(( $(date +%s) - s0 )) s"; continue; }
   echo "sweep: $name done in $(( $(date +%s) - s0 )) s: $(/usr/bin/python3 -c "import json,sys;j=json.load(open('$out'));d=j['dataflow_model'];print('PSNR',round(j['psnr_db'],3),'ANN',round(j['ann']['psnr_db'],3),'event',round(d['event']['ratio_ann_over_snn'],4),'best',round(d['best']['ratio_ann_over_snn'],4))")"

@@ -134,15 +134,18 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
   x.instructions = it == c.busy.end() ? 0.0 : static_cast<double>(it->second);
   x.cycles = c.cycles;
   x.busy = c.busy;
+  uint32_t W = 1, B = 1;
+  for (const auto& net : p.nets)
+    for (const auto& in : net.code)
+      if (in.op == isa::Op::WIN) W = std::max(W, in.a), B = std::max(B, in.b);
+  // A program with windows keeps W steps of every sample's vectors in the spike buffer
+  // (docs/architecture.md, "Dataflows"), as the dataflow model charges it.
+  x.spike_buffer_steps = W;
   if (!c.reuse.empty()) {  // time_batched layers (docs/architecture.md, "Dataflows")
     const auto r = [&](const char* k) {
       const auto i = c.reuse.find(k);
       return i == c.reuse.end() ? 0.0 : static_cast<double>(i->second);
     };
-    uint32_t W = 1, B = 1;
-    for (const auto& net : p.nets)
-      for (const auto& in : net.code)
-        if (in.op == isa::Op::WIN) W = std::max(W, in.a), B = std::max(B, in.b);
     // The event layers' neuron updates read their bias and use the one psum register as above.
     x.bias_rd = (static_cast<double>(c.bias_add) - r("vmem_reg_writes") + r("bias_reads")) * 32;
     x.psum.reads = static_cast<double>(c.ac) - r("weight_reg_reads") + r("psum_reads");
