@@ -142,7 +142,7 @@ TEST(ArchSpec, ParallelSteps) {
 }
 
 TEST(ArchSpec, ShippedConfigsLoad) {
-  for (const char* n : {"default", "small", "large", "default_tb", "default_ptb", "ann_baseline", "ann_default", "ann_large"}) {
+  for (const char* n : {"default", "small", "large", "default_tb", "default_ptb", "large_ptb", "ann_baseline", "ann_default", "ann_large"}) {
     const ArchSpec a = load_arch_named(n);
     EXPECT_EQ(a.name, n);
     EXPECT_NO_THROW(load_energy_named(a.tech_node)) << n;
