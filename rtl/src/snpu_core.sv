@@ -31,10 +31,11 @@ module snpu_core #(
   parameter int MaxN    = 64,
   parameter int WMax    = 8,
   parameter int BMax    = 32,
+  parameter bit Windows = 1'b1,  // 0: the event model, without the time_batched sequencer and files
   localparam int Pw  = $clog2(MaxP),
   localparam int Nw  = $clog2(MaxN),
-  localparam int Kw  = $clog2(WMax),
-  localparam int Bw  = $clog2(BMax),
+  localparam int Kw  = WMax > 1 ? $clog2(WMax) : 1,
+  localparam int Bw  = BMax > 1 ? $clog2(BMax) : 1,
   localparam int WAw = $clog2(WDepth),
   localparam int BAw = $clog2(BDepth),
   localparam int VAw = $clog2(VDepth)
@@ -159,6 +160,8 @@ module snpu_core #(
   logic [1:0]  sc_seg, sc_cur_seg;
   logic [15:0] sc_idx, sc_cur_pos;
 
+  logic tb;    // this step runs time_batched (never in the event model)
+  assign tb = Windows && tb_i;
   logic scan;  // the scanner's result is used this cycle (the spike buffer reads for it)
   logic tb_scan;  // time_batched: the next spiking row of the window's union is searched
   assign scan   = st_q == CsChunk || (st_q == CsSpk && hi_q == 16'd0) || tb_scan;
@@ -232,7 +235,7 @@ module snpu_core #(
   end
   assign baddr = BAw'(bbase_i + 32'(k_q));
   assign tb_p  = bl_i[tr_q.s[Bw-1:0]];
-  assign vaddr = VAw'(vbase_i + (tb_i ? 32'(tb_p) : 32'(p_i)) * 32'(chunks0_i) + 32'(k_q));
+  assign vaddr = VAw'(vbase_i + (tb ? 32'(tb_p) : 32'(p_i)) * 32'(chunks0_i) + 32'(k_q));
   assign upd_u = Bw'(32'(tr_q.uk) * 32'(bs_i) + 32'(tr_q.us));
   assign drain_more = fcount != 16'(fpop) || push_fire != '0;
   assign last_chunk = (32'(k_q) + 32'd1) * 32'(lanes_i) >= 32'(m_i);
@@ -255,7 +258,7 @@ module snpu_core #(
     if (push_fire != '0) begin
       for (int n = 0; n < NLanes; n++) begin
         push_idx[n] = first + 16'(n);
-        if (tb_i) push_idx[n] = 16'({Kw'(tr_q.uk), Bw'(tr_q.us), Nw'(first + 16'(n))});
+        if (tb) push_idx[n] = 16'({Kw'(tr_q.uk), Bw'(tr_q.us), Nw'(first + 16'(n))});
       end
     end
   end
@@ -265,7 +268,7 @@ module snpu_core #(
   always_comb begin
     push_fire = '0;
     if ((wb_cycle || st_q == TbUpd) && !is_out_i) push_fire = fire;
-    if (st_q == CsStall || st_q == TbStall) push_fire = held_q;
+    if (st_q == CsStall || (Windows && st_q == TbStall)) push_fire = held_q;
   end
 
   // After a chunk's last cycle: the next chunk, else the FIFO drain, else the router's last
@@ -465,11 +468,11 @@ module snpu_core #(
   // the spike buffer read it): which macro access, which psum entry, whether the scanner runs.
   logic [BMax-1:0] tb_left;  // the row's adds after this one
   always_comb begin
-    tb_clr   = st_q == TbBias;
-    tb_ld    = st_q == TbLoad;
-    tb_upd   = st_q == TbUpd;
-    tb_wb    = st_q == TbWb;
-    tb_add   = st_q == TbRow && hi_q == 16'd0;
+    tb_clr   = Windows && st_q == TbBias;
+    tb_ld    = Windows && st_q == TbLoad;
+    tb_upd   = Windows && st_q == TbUpd;
+    tb_wb    = Windows && st_q == TbWb;
+    tb_add   = Windows && st_q == TbRow && hi_q == 16'd0;
     cur_pend = fresh_q ? q_mask_i : tr_q.pend;
     cur_neg  = fresh_q ? q_neg_i : tr_q.pneg;
     tb_u     = '0;
@@ -502,7 +505,7 @@ module snpu_core #(
       sdrain_d = '0;
       fired_d  = '0;
       if (m_i != 16'd0) begin
-        st_d = tb_i ? TbBias : CsChunk;
+        st_d = tb ? TbBias : CsChunk;
       end else begin
         st_d = CsIdle;
       end
@@ -568,7 +571,7 @@ module snpu_core #(
   assign n_wrow_o   = (tb_scan && sc_found) ? 16'($countones(valid)) : 16'd0;
   assign n_add_o    = tb_add ? 16'($countones(valid)) : 16'd0;
   assign n_upd_o    = tb_upd ? 16'($countones(valid)) : 16'd0;
-  assign q_en_o     = fresh_q;
+  assign q_en_o     = Windows && fresh_q;
   assign q_seg_o    = seg_q;
   assign q_idx_o    = tr_q.qi;
 
@@ -680,42 +683,50 @@ module snpu_core #(
   // bias stays in the bias macro's output register and the weight row in the weight macro's.
   logic [NLanes*48-1:0] m_row;          // the membrane file's row read this cycle
   logic [NLanes*32-1:0] p_row, p_new;   // the psum file's row, and the add's result
-  logic [47:0]          m_xr_unused;
-  logic [31:0]          p_xr_unused;
 
-  snpu_sram #(.Width(48), .Depth(BMax), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0)) u_mfile (
-    .clk_i    (clk_i),
-    .rst_ni   (rst_ni),
-    .clr_i    (1'b0),
-    .we_i     (tb_ld || tb_upd),
-    .waddr_i  (Bw'(tb_ld ? tr_q.s : tr_q.us)),
-    .wmask_i  (valid),
-    .wdata_i  (tb_ld ? v_row : v_new),
-    .rd_en_i  (tb_upd || tb_wb),
-    .rmask_i  ({NLanes{1'b1}}),
-    .raddr_i  (Bw'(tb_upd ? tr_q.us : tr_q.s)),
-    .rdata_o  (m_row),
-    .xraddr_i (Bw'(0)),
-    .xlane_i  (6'd0),
-    .xrdata_o (m_xr_unused)
-  );
+  if (Windows) begin : g_files
+    logic [47:0]          m_xr_unused;
+    logic [31:0]          p_xr_unused;
 
-  snpu_sram #(.Width(32), .Depth(BMax), .NLanes(NLanes), .Clearable(1'b1), .NXRd(0)) u_pfile (
-    .clk_i    (clk_i),
-    .rst_ni   (rst_ni),
-    .clr_i    (tb_clr),
-    .we_i     (tb_add),
-    .waddr_i  (tb_u),
-    .wmask_i  (valid),
-    .wdata_i  (p_new),
-    .rd_en_i  (tb_add || tb_upd),
-    .rmask_i  ({NLanes{1'b1}}),
-    .raddr_i  (tb_add ? tb_u : upd_u),
-    .rdata_o  (p_row),
-    .xraddr_i (Bw'(0)),
-    .xlane_i  (6'd0),
-    .xrdata_o (p_xr_unused)
-  );
+    snpu_sram #(.Width(48), .Depth(BMax), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0)) u_mfile (
+      .clk_i    (clk_i),
+      .rst_ni   (rst_ni),
+      .clr_i    (1'b0),
+      .we_i     (tb_ld || tb_upd),
+      .waddr_i  (Bw'(tb_ld ? tr_q.s : tr_q.us)),
+      .wmask_i  (valid),
+      .wdata_i  (tb_ld ? v_row : v_new),
+      .rd_en_i  (tb_upd || tb_wb),
+      .rmask_i  ({NLanes{1'b1}}),
+      .raddr_i  (Bw'(tb_upd ? tr_q.us : tr_q.s)),
+      .rdata_o  (m_row),
+      .xraddr_i (Bw'(0)),
+      .xlane_i  (6'd0),
+      .xrdata_o (m_xr_unused)
+    );
+
+    snpu_sram #(.Width(32), .Depth(BMax), .NLanes(NLanes), .Clearable(1'b1), .NXRd(0)) u_pfile (
+      .clk_i    (clk_i),
+      .rst_ni   (rst_ni),
+      .clr_i    (tb_clr),
+      .we_i     (tb_add),
+      .waddr_i  (tb_u),
+      .wmask_i  (valid),
+      .wdata_i  (p_new),
+      .rd_en_i  (tb_add || tb_upd),
+      .rmask_i  ({NLanes{1'b1}}),
+      .raddr_i  (tb_add ? tb_u : upd_u),
+      .rdata_o  (p_row),
+      .xraddr_i (Bw'(0)),
+      .xlane_i  (6'd0),
+      .xrdata_o (p_xr_unused)
+    );
+  end else begin : g_no_files  // the event model: no lane files
+    logic unused_files;
+    assign unused_files = ^{tb_u, upd_u, tb_p, p_new, bl_i, q_mask_i, q_neg_i, bs_i, win_i};
+    assign m_row = '0;
+    assign p_row = '0;
+  end
 
   // The time_batched add: psum[u] +/- the lane's weight (no multiplier, as the AC lane),
   // formed only in an add cycle.

@@ -21,8 +21,12 @@ module snpu_ctrl #(
   parameter int VDepth  = 1024,
   parameter int WMax    = 8,     // spike-buffer slots: the largest window
   parameter int BMax    = 32,    // samples of a time_batched batch (lane membrane file)
+  // 0: the event model (rtl/CMakeLists.txt): no windows, every LAYER in the event order; WIN
+  // is then a NOP (the harness runs programs with WIN on the windowed model only).
+  parameter bit Windows = 1'b1,
   localparam int Pw  = $clog2(MaxP),
-  localparam int Kw  = $clog2(WMax),
+  localparam int Kw  = WMax > 1 ? $clog2(WMax) : 1,
+  localparam int Bw  = BMax > 1 ? $clog2(BMax) : 1,
   localparam int Lw  = $clog2(MaxL),
   localparam int Cw  = $clog2(MaxCode),
   localparam int VAw = $clog2(VDepth)
@@ -204,6 +208,12 @@ module snpu_ctrl #(
     logic [31:0] b0;     // first packet sample of the current batch
   } winr_t;
   winr_t         wr_d, wr_q;
+  // The window as the datapath sees it: constants in the event model (Windows = 0).
+  logic          tb_on;                 // the LAYER runs time_batched
+  logic [15:0]   wk, wwin;              // window slot, steps of the window
+  assign tb_on = Windows && wr_q.tb;
+  assign wk    = Windows ? wr_q.k : 16'd0;
+  assign wwin  = Windows ? wr_q.win : 16'd1;
   logic          tbf_d, tbf_q;          // the first cycle of a batch step
   logic          mk_list;               // a batch starts: form its list from wr_d.b0
   logic [BMax-1:0][Pw-1:0] bl_d, bl_q;  // the batch's active samples
@@ -323,27 +333,34 @@ module snpu_ctrl #(
     first_act = (Pw + 1)'(MaxP);
     next_act  = (Pw + 1)'(MaxP);
     if (st_q == StIssue) first_act = next_active(active_q, n_p, '0);
-    if (st_q == StEnc || (st_q == StStep && !wr_q.tb)) begin
+    if (st_q == StEnc || (st_q == StStep && !tb_on)) begin
       next_act = next_active(active_q, n_p, (Pw + 1)'(p_q) + 1'b1);
     end
-    if (st_q == StStep && wr_q.tb && bnext < 32'(n_p)) next_act = next_active(active_q, n_p, (Pw + 1)'(bnext));
+    if (st_q == StStep && tb_on && bnext < 32'(n_p)) next_act = next_active(active_q, n_p, (Pw + 1)'(bnext));
   end
 
   // The active samples among packet samples [b0, b0 + B) of a batch that starts (S <= BMax,
   // checked by the host), formed only then.
-  always_comb begin
-    bl_d = bl_q;
-    bs_d = bs_q;
-    if (mk_list) begin
-      bl_d = '0;
-      bs_d = '0;
-      for (int i = 0; i < BMax && 32'(i) < bdiv; i++) begin  // a run-time bound: not unrolled
-        if (wr_d.b0 + 32'(i) < 32'(n_p) && active_q[Pw'(wr_d.b0 + 32'(i))]) begin
-          bl_d[bs_d[$clog2(BMax)-1:0]] = Pw'(wr_d.b0 + 32'(i));
-          bs_d = bs_d + 16'd1;
+  if (Windows) begin : g_list
+    always_comb begin
+      bl_d = bl_q;
+      bs_d = bs_q;
+      if (mk_list) begin
+        bl_d = '0;
+        bs_d = '0;
+        for (int i = 0; i < BMax && 32'(i) < bdiv; i++) begin  // a run-time bound: not unrolled
+          if (wr_d.b0 + 32'(i) < 32'(n_p) && active_q[Pw'(wr_d.b0 + 32'(i))]) begin
+            bl_d[bs_d[Bw-1:0]] = Pw'(wr_d.b0 + 32'(i));
+            bs_d = bs_d + 16'd1;
+          end
         end
       end
     end
+  end else begin : g_no_list
+    logic unused_list;
+    assign unused_list = ^{mk_list, bl_q, bs_q};
+    assign bl_d = '0;
+    assign bs_d = '0;
   end
 
   // Encoder group.
@@ -367,7 +384,7 @@ module snpu_ctrl #(
   assign enc_coding_o = coding;
   assign enc_seed_o   = seed;
   assign enc_sid_o    = sid_q[p_q];
-  assign enc_t_o      = t_q + wr_q.k;
+  assign enc_t_o      = t_q + wk;
   assign enc_i0_o     = i0_q;
 
   // Layer step: the barrier, and the critical core (lowest-numbered core finishing last).
@@ -393,12 +410,14 @@ module snpu_ctrl #(
       sum_wb   = sum_wb + core_n_wb_i[c];
       sum_sat  = sum_sat + core_n_sat_i[c];
       sum_fire = sum_fire + core_n_fire_i[c];
-      sum_ld   = sum_ld + core_n_ld_i[c];
-      sum_tbwb = sum_tbwb + core_n_tbwb_i[c];
-      sum_breg = sum_breg + core_n_breg_i[c];
-      sum_wrow = sum_wrow + core_n_wrow_i[c];
-      sum_add  = sum_add + core_n_add_i[c];
-      sum_upd  = sum_upd + core_n_upd_i[c];
+      if (Windows) begin
+        sum_ld   = sum_ld + core_n_ld_i[c];
+        sum_tbwb = sum_tbwb + core_n_tbwb_i[c];
+        sum_breg = sum_breg + core_n_breg_i[c];
+        sum_wrow = sum_wrow + core_n_wrow_i[c];
+        sum_add  = sum_add + core_n_add_i[c];
+        sum_upd  = sum_upd + core_n_upd_i[c];
+      end
     end
   end
 
@@ -495,11 +514,11 @@ module snpu_ctrl #(
             wr_d.inwin = 1'b1;
           end
           OpLoop: begin
-            t_d     = t_q + wr_q.win;
+            t_d     = t_q + wwin;
             wr_d.win   = 16'd1;
             wr_d.inwin = 1'b0;
             wr_d.tag   = wr_q.tag + 32'd1;
-            if (t_q + wr_q.win <= tend_q) pc_d = Cw'(instr[15:0]);
+            if (t_q + wwin <= tend_q) pc_d = Cw'(instr[15:0]);
           end
           OpEnc: begin
             if (first_act != (Pw + 1)'(MaxP)) begin
@@ -518,7 +537,7 @@ module snpu_ctrl #(
               wr_d.fa = first_act;
               wr_d.k  = '0;
               core_start_o = 1'b1;
-              if (wr_q.inwin && instr[8]) begin  // the batch of the first active sample
+              if (Windows && wr_q.inwin && instr[8]) begin  // the batch of the first active sample
                 wr_d.b0    = (32'(first_act) / bdiv) * bdiv;
                 mk_list = 1'b1;
                 tbf_d   = 1'b1;
@@ -552,8 +571,8 @@ module snpu_ctrl #(
           tact_we = 1'b1;
           cnt_inc[CntSteps] = 64'd1;
           i0_d = '0;
-          if (wr_q.k + 16'd1 < wr_q.win) begin
-            wr_d.k = wr_q.k + 16'd1;  // the sample's next step of the window
+          if (wk + 16'd1 < wwin) begin
+            wr_d.k = wk + 16'd1;  // the sample's next step of the window
           end else if (next_act == (Pw + 1)'(MaxP)) begin
             st_d = StIssue;
           end else begin
@@ -573,10 +592,10 @@ module snpu_ctrl #(
         lspk_inc = 64'(sum_fire);
         if (core_add0_i[0]) begin
           cnt_inc[CntAc]     = 64'(l_nout);
-          cnt_inc[CntWReads] = wr_q.tb ? 64'd0 : 64'(l_nout);
+          cnt_inc[CntWReads] = tb_on ? 64'd0 : 64'(l_nout);
           lac_inc = 64'(l_nout);
         end
-        if (wr_q.tb) begin  // time_batched: a weight row once per (row, window, batch)
+        if (tb_on) begin  // time_batched: a weight row once per (row, window, batch)
           cnt_inc[CntWReads]    = 64'(sum_wrow);
           cnt_inc[CntBiasReads] = 64'(sum_breg);
           cnt_inc[CntWregW]     = 64'(sum_wrow);
@@ -591,7 +610,7 @@ module snpu_ctrl #(
           cnt_inc[CntStFifo]     = 64'(core_st_fifo_i[crit]);
           cnt_inc[CntStDrain]    = 64'(core_st_drain_i[crit]);
           cnt_inc[CntBusyRouter] = 64'(max_fired);
-          if (wr_q.tb) begin
+          if (tb_on) begin
             if (next_act == (Pw + 1)'(MaxP)) begin
               st_d = StIssue;
             end else begin  // the next non-empty batch
@@ -603,8 +622,8 @@ module snpu_ctrl #(
           end else if (next_act != (Pw + 1)'(MaxP)) begin
             p_d = Pw'(next_act);
             core_start_o = 1'b1;
-          end else if (wr_q.k + 16'd1 < wr_q.win) begin  // the window's next slot, from the first sample
-            wr_d.k = wr_q.k + 16'd1;
+          end else if (wk + 16'd1 < wwin) begin  // the window's next slot, from the first sample
+            wr_d.k = wk + 16'd1;
             p_d = Pw'(wr_q.fa);
             core_start_o = 1'b1;
           end else begin
@@ -679,7 +698,7 @@ module snpu_ctrl #(
 
   // Per-sample arrays: words plus flash-cleared valid bits (CLR), invalid words read as 0.
   always_ff @(posedge clk_i) begin
-    if (tact_we) tact_q[p_q] <= t_q + wr_q.k;
+    if (tact_we) tact_q[p_q] <= t_q + wk;
     for (int e = 0; e < ELanes; e++) begin
       if (enc_we && enc_valid[e] && 32'(i0_q) + 32'(e) < MaxIn) begin
         encacc_q[32'(p_q) * MaxIn + 32'(i0_q) + 32'(e)] <= enc_acc_i[e];
@@ -730,14 +749,14 @@ module snpu_ctrl #(
 
   assign sb_tag_o       = wr_q.tag;
   assign sb_p_o         = p_q;
-  assign sb_k_o         = Kw'(wr_q.k);
+  assign sb_k_o         = Kw'(wk);
   assign sb_enc_valid_o = enc_valid;
   assign sb_lay_o       = lay_q;
-  assign sb_union_o     = tbf_q;
+  assign sb_union_o     = Windows && tbf_q;
   assign core_clr_o     = clr;
   // The loop order as the cores see it when a step starts (the issue cycle decides it).
-  assign tb_o  = (st_q == StIssue) ? (op == OpLayer && wr_q.inwin && instr[8]) : wr_q.tb;
-  assign win_o = wr_q.win;
+  assign tb_o  = Windows && ((st_q == StIssue) ? (op == OpLayer && wr_q.inwin && instr[8]) : wr_q.tb);
+  assign win_o = wwin;
   assign bs_o  = bs_q;
   assign bl_o  = bl_q;
 

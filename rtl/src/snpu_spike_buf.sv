@@ -22,13 +22,14 @@ module snpu_spike_buf #(
   parameter int NCores = 2,
   parameter int WMax   = 8,
   parameter int BMax   = 32,
+  parameter bit Windows = 1'b1,  // 0: the event model (one slot, no union, no queries)
   localparam int Sw  = (MaxIn > MaxN) ? MaxIn : MaxN,
   localparam int Pw  = $clog2(MaxP),
   localparam int Lw  = $clog2(MaxL),
   localparam int Iw  = $clog2(MaxIn),
   localparam int Nw  = $clog2(MaxN),
-  localparam int Kw  = $clog2(WMax),
-  localparam int Bw  = $clog2(BMax)
+  localparam int Kw  = WMax > 1 ? $clog2(WMax) : 1,
+  localparam int Bw  = BMax > 1 ? $clog2(BMax) : 1
 ) (
   input  logic                    clk_i,
   input  logic                    rst_ni,
@@ -77,6 +78,12 @@ module snpu_spike_buf #(
   localparam int IAw  = $clog2(NIn);
   localparam int SAw  = $clog2(NSpk);
 
+  // The loop order and the slot as the datapath sees them (constants in the event model).
+  logic          tb;
+  logic [Kw-1:0] k_cur;
+  assign tb    = Windows && tb_i;
+  assign k_cur = Windows ? k_i : '0;
+
   function automatic logic [IAw-1:0] in_addr(input logic [Kw-1:0] k, input logic [Pw-1:0] p);
     return IAw'(32'(k) * MaxP + 32'(p));
   endfunction
@@ -96,9 +103,9 @@ module snpu_spike_buf #(
   always_comb begin
     fire_w = '0;
     neg_w  = '0;
-    if (enc_we_i && in_tag_q[in_addr(k_i, p_i)] == tag_i) begin
-      fire_w = in_fire_q[in_addr(k_i, p_i)];
-      neg_w  = in_neg_q[in_addr(k_i, p_i)];
+    if (enc_we_i && in_tag_q[in_addr(k_cur, p_i)] == tag_i) begin
+      fire_w = in_fire_q[in_addr(k_cur, p_i)];
+      neg_w  = in_neg_q[in_addr(k_cur, p_i)];
     end
     if (enc_we_i) begin
       for (int e = 0; e < ELanes; e++) begin
@@ -112,9 +119,9 @@ module snpu_spike_buf #(
 
   always_ff @(posedge clk_i) begin
     if (enc_we_i) begin
-      in_fire_q[in_addr(k_i, p_i)] <= fire_w;
-      in_neg_q[in_addr(k_i, p_i)]  <= neg_w;
-      in_tag_q[in_addr(k_i, p_i)]  <= tag_i;
+      in_fire_q[in_addr(k_cur, p_i)] <= fire_w;
+      in_neg_q[in_addr(k_cur, p_i)]  <= neg_w;
+      in_tag_q[in_addr(k_cur, p_i)]  <= tag_i;
     end
   end
 
@@ -138,7 +145,7 @@ module snpu_spike_buf #(
     wv = '0;
     wk = '0;
     wp = '0;
-    if (union_i || q_en_i != '0) begin
+    if (Windows && (union_i || q_en_i != '0)) begin
       for (int k = 0; k < 32'(win_i) && k < WMax; k++) begin
         for (int j = 0; j < 32'(bs_i) && j < BMax; j++) begin
           if (32'(k) * 32'(bs_i) + 32'(j) < BMax) begin
@@ -164,10 +171,10 @@ module snpu_spike_buf #(
     logic [Nw-1:0]  dn;
     logic [SAw-1:0] da;
     always_comb begin
-      dk = k_i;
+      dk = k_cur;
       dp = p_i;
       dn = dlv_idx_i[c][Nw-1:0];
-      if (tb_i) begin
+      if (tb) begin
         dk = dlv_idx_i[c][Nw+Bw +: Kw];
         dp = bl_i[dlv_idx_i[c][Nw +: Bw]];
       end
@@ -204,7 +211,7 @@ module snpu_spike_buf #(
   // The union of the inputs and of the banks' layer vectors over the batch's window.
   always_comb begin
     union_in = '0;
-    if (union_i) begin
+    if (Windows && union_i) begin
       for (int s = 0; s < 4; s++) begin
         if (src_kind_i[s]) begin
           for (int u = 0; u < nu; u++) begin
@@ -228,13 +235,13 @@ module snpu_spike_buf #(
   always_comb begin
     rd_vec = '0;
     rd_neg = '0;
-    if (rd_en_i && !tb_i && !src_ok_q) begin
+    if (rd_en_i && !tb && !src_ok_q) begin
       for (int s = 0; s < 4; s++) begin
         if (src_kind_i[s]) begin
-          rd_vec[s] = Sw'(spk_word(spk_addr(k_i, p_i, src_layer_i[s])));
+          rd_vec[s] = Sw'(spk_word(spk_addr(k_cur, p_i, src_layer_i[s])));
         end else begin
-          rd_vec[s] = Sw'(in_word(k_i, p_i));
-          rd_neg[s] = Sw'(in_sign(k_i, p_i));
+          rd_vec[s] = Sw'(in_word(k_cur, p_i));
+          rd_neg[s] = Sw'(in_sign(k_cur, p_i));
         end
       end
     end
@@ -245,12 +252,12 @@ module snpu_spike_buf #(
       union_q  <= '0;
       src_ok_q <= 1'b0;
     end else begin
-      if (union_i) union_q <= union_in;  // a batch step's first cycle
-      src_ok_q <= !step_i && (src_ok_q || (rd_en_i && !tb_i));
+      if (Windows && union_i) union_q <= union_in;  // a batch step's first cycle
+      src_ok_q <= !step_i && (src_ok_q || (rd_en_i && !tb));
     end
   end
   always_ff @(posedge clk_i) begin
-    if (rd_en_i && !tb_i && !src_ok_q) begin
+    if (rd_en_i && !tb && !src_ok_q) begin
       src_vec_q <= rd_vec;
       src_neg_q <= rd_neg;
     end
@@ -262,7 +269,7 @@ module snpu_spike_buf #(
       neg[s] = '0;
       if (!rd_en_i) begin
         // no reader this cycle
-      end else if (tb_i) begin
+      end else if (tb) begin
         vec[s] = union_q[s];
       end else if (src_ok_q) begin
         vec[s] = src_vec_q[s];
@@ -284,7 +291,7 @@ module snpu_spike_buf #(
     q_mask_o = '0;
     q_neg_o  = '0;
     for (int r = 0; r < NCores; r++) begin
-      if (q_en_i[r]) begin
+      if (Windows && q_en_i[r]) begin
         if (src_kind_i[q_seg_i[r]]) begin
           for (int u = 0; u < nu; u++) begin
             w_l = spk_word(spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]]));

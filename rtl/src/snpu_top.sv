@@ -21,7 +21,10 @@ module snpu_top #(
   parameter int BDepth  = 256,
   parameter int VDepth  = 16384,
   parameter int WMax    = 8,
-  parameter int BMax    = 32
+  parameter int BMax    = 32,
+  // 1: windows and the time_batched loop order (the windowed model); 0: the event model, built
+  // without them (WMax = BMax = 1) for programs without WIN (rtl/CMakeLists.txt).
+  parameter bit Windows = 1'b1
 ) (
   input  logic        clk_i,
   input  logic        rst_ni,
@@ -43,6 +46,7 @@ module snpu_top #(
   localparam int Pw  = $clog2(MaxP);
   localparam int Lw  = $clog2(MaxL);
   localparam int VAw = $clog2(VDepth);
+  localparam int Kw  = WMax > 1 ? $clog2(WMax) : 1;
 
   // Encoder.
   logic                     enc_coding;
@@ -54,7 +58,7 @@ module snpu_top #(
   logic                     sb_enc_we, sb_union;
   logic [31:0]              sb_tag;
   logic [Pw-1:0]            sb_p;
-  logic [$clog2(WMax)-1:0]  sb_k;
+  logic [Kw-1:0]            sb_k;
   logic [ELanes-1:0]        sb_enc_valid;
   logic [Lw-1:0]            sb_lay;
   // Windows.
@@ -104,7 +108,8 @@ module snpu_top #(
 
   snpu_ctrl #(
     .NCores (NCores), .ELanes (ELanes), .NEts (NEts), .MaxP (MaxP), .MaxL (MaxL),
-    .MaxIn (MaxIn), .MaxCode (MaxCode), .VDepth (VDepth), .WMax (WMax), .BMax (BMax)
+    .MaxIn (MaxIn), .MaxCode (MaxCode), .VDepth (VDepth), .WMax (WMax), .BMax (BMax),
+    .Windows (Windows)
   ) u_ctrl (
     .clk_i            (clk_i),
     .rst_ni           (rst_ni),
@@ -208,7 +213,7 @@ module snpu_top #(
 
   snpu_spike_buf #(
     .MaxP (MaxP), .MaxL (MaxL), .MaxIn (MaxIn), .MaxN (MaxN), .ELanes (ELanes),
-    .NCores (NCores), .WMax (WMax), .BMax (BMax)
+    .NCores (NCores), .WMax (WMax), .BMax (BMax), .Windows (Windows)
   ) u_spike_buf (
     .clk_i        (clk_i),
     .rst_ni       (rst_ni),
@@ -287,7 +292,8 @@ module snpu_top #(
                        (host_sel_i == SpWeight || host_sel_i == SpBias || host_sel_i == SpState);
     snpu_core #(
       .NLanes (NLanes), .MaxD (MaxD), .Sw (Sw), .NEts (NEts), .WDepth (WDepth),
-      .BDepth (BDepth), .VDepth (VDepth), .MaxP (MaxP), .MaxN (MaxN), .WMax (WMax), .BMax (BMax)
+      .BDepth (BDepth), .VDepth (VDepth), .MaxP (MaxP), .MaxN (MaxN), .WMax (WMax), .BMax (BMax),
+      .Windows (Windows)
     ) u_core (
       .clk_i             (clk_i),
       .rst_ni            (rst_ni),

@@ -7,6 +7,7 @@
 #include "sim/common/packets.hpp"
 #include "workloads/io/error.hpp"
 
+#include "Vsnpu_event.h"
 #include "Vsnpu_top.h"
 #include "snpu_params.h"
 #include "verilated_cov.h"
@@ -51,6 +52,53 @@ uint32_t pack(uint32_t core, uint32_t lane, uint32_t local) { return core << 26 
 
 std::atomic<int> g_instances{0};
 
+// The host pins and entry points of one verilated snpu_top, so one harness drives either
+// model (Vsnpu_top: windowed, Vsnpu_event: event; rtl/CMakeLists.txt).
+class Machine {
+ public:
+  virtual ~Machine() = default;
+  virtual void eval() = 0;
+  virtual void final() = 0;
+  virtual void enter() = 0;  // VerilatedModel::enter
+  virtual VerilatedContext& context() = 0;
+#if VM_TRACE_FST
+  virtual void trace(VerilatedFstC* f) = 0;
+#endif
+  CData *clk = nullptr, *rst_n = nullptr, *we = nullptr, *sel = nullptr, *rsel = nullptr, *start = nullptr,
+        *done = nullptr;
+  IData *addr = nullptr, *raddr = nullptr;
+  QData *data = nullptr, *rdata = nullptr;
+};
+
+template <typename M>
+class MachineOf final : public Machine {
+ public:
+  explicit MachineOf(bool trace) : vm_("snpu", trace) {
+    M& m = vm_.model();
+    clk = &m.clk_i;
+    rst_n = &m.rst_ni;
+    we = &m.host_we_i;
+    sel = &m.host_sel_i;
+    addr = &m.host_addr_i;
+    data = &m.host_data_i;
+    rsel = &m.host_rsel_i;
+    raddr = &m.host_raddr_i;
+    rdata = &m.host_rdata_o;
+    start = &m.start_i;
+    done = &m.done_o;
+  }
+  void eval() override { vm_.model().eval(); }
+  void final() override { vm_.model().final(); }
+  void enter() override { vm_.enter(); }
+  VerilatedContext& context() override { return vm_.context(); }
+#if VM_TRACE_FST
+  void trace(VerilatedFstC* f) override { vm_.model().trace(f, 99); }
+#endif
+
+ private:
+  VerilatedModel<M> vm_;
+};
+
 // Where each layer lives in the per-lane banks (the host DMA's layout, docs/verification.md).
 struct LayerLayout {
   uint32_t nc = 0, chunks0 = 0, wbase = 0, bbase = 0, vbase = 0;
@@ -82,10 +130,20 @@ ArchRegs arch_regs(const arch::ArchSpec& a) {
 
 }  // namespace
 
-RtlLimits rtl_limits() {
+const char* to_string(RtlModel m) { return m == RtlModel::EVENT ? "event" : "windowed"; }
+
+RtlModel rtl_model_for(const isa::Program& p) {
+  for (const isa::Network& n : p.nets)
+    for (const isa::Instr& in : n.code)
+      if (in.op == isa::Op::WIN) return RtlModel::WINDOWED;
+  return RtlModel::EVENT;
+}
+
+RtlLimits rtl_limits(RtlModel m) {
   using namespace params;
-  return {kArch,    kNCores,   kNLanes, kELanes, kNEts,  kMaxD,   kMaxLinks, kMaxP,
-          kMaxL,    kMaxIn,    kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage, kWMax, kBMax};
+  const bool ev = m == RtlModel::EVENT;
+  return {kArch,  kNCores, kNLanes,  kELanes, kNEts,   kMaxD,   kMaxLinks, kMaxP,                   kMaxL,
+          kMaxIn, kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage, ev ? kEventWMax : kWMax, ev ? kEventBMax : kBMax};
 }
 
 struct RtlBackend::Impl {
@@ -93,10 +151,10 @@ struct RtlBackend::Impl {
   arch::ArchSpec arch;
   RtlOptions opt;
   ArchRegs regs{};
+  RtlModel model = RtlModel::WINDOWED;
   // The model in its own context (rtl/tb/verilated_model.hpp); fst, declared after it, closes first.
-  std::unique_ptr<VerilatedModel<Vsnpu_top>> hw;
+  std::unique_ptr<Machine> hw;
   VerilatedContext* ctx = nullptr;
-  Vsnpu_top* top = nullptr;
 #if VM_TRACE_FST
   std::unique_ptr<VerilatedFstC> fst;
 #endif
@@ -107,12 +165,12 @@ struct RtlBackend::Impl {
 
   // One clock cycle: falling then rising edge (no global main_time: the context keeps time).
   void tick() {
-    top->clk_i = 0;
-    top->eval();
+    *hw->clk = 0;
+    hw->eval();
     dump();
     ctx->timeInc(1);
-    top->clk_i = 1;
-    top->eval();
+    *hw->clk = 1;
+    hw->eval();
     dump();
     ctx->timeInc(1);
     ++ticks;
@@ -123,31 +181,31 @@ struct RtlBackend::Impl {
 #endif
   }
   void reset() {
-    top->rst_ni = 0;
-    top->host_we_i = 0;
-    top->start_i = 0;
+    *hw->rst_n = 0;
+    *hw->we = 0;
+    *hw->start = 0;
     tick();
     tick();
-    top->rst_ni = 1;
+    *hw->rst_n = 1;
     tick();
   }
   void write(uint8_t sel, uint32_t addr, uint64_t data) {
-    top->host_we_i = 1;
-    top->host_sel_i = sel;
-    top->host_addr_i = addr;
-    top->host_data_i = data;
+    *hw->we = 1;
+    *hw->sel = sel;
+    *hw->addr = addr;
+    *hw->data = data;
     tick();
-    top->host_we_i = 0;
+    *hw->we = 0;
   }
   uint64_t read(uint8_t sel, uint32_t addr) {
-    top->host_rsel_i = sel;
-    top->host_raddr_i = addr;
-    top->eval();
-    return top->host_rdata_o;
+    *hw->rsel = sel;
+    *hw->raddr = addr;
+    hw->eval();
+    return *hw->rdata;
   }
 
   void check_fits() {
-    const RtlLimits L = rtl_limits();
+    const RtlLimits L = rtl_limits(model);
     const auto need = [&](const char* what, uint64_t v, uint64_t max) {
       if (v > max)
         fail("rtl: arch {}: {} = {} exceeds the verilated model's {} (rebuild with SPIKENERF_RTL_ARCH=<a larger spec>, "
@@ -191,6 +249,8 @@ struct RtlBackend::Impl {
       for (size_t i = 0; i < n.code.size(); ++i) {
         const isa::Instr& in = n.code[i];
         if (in.op != isa::Op::WIN) continue;
+        if (model == RtlModel::EVENT)  // only a wrong rtl_model_for gets here
+          fail("rtl: net {}: WIN (code word {}) on the event model, which has no windows", k, i);
         nneed(fmt::format("WIN window (code word {})", i).c_str(), in.a, static_cast<uint64_t>(L.max_window));
         const uint64_t S = std::min<uint64_t>(in.b, arch.packet.samples);
         nneed(fmt::format("WIN batch min(B, packet.samples) (code word {})", i).c_str(), S,
@@ -308,14 +368,14 @@ struct RtlBackend::Impl {
       write(SpSample, p, uint64_t{b.sample_id[p]} | uint64_t{b.delta[p]} << 32);
       dma_words += 2;
     }
-    top->host_rsel_i = RdStatus;  // no state read while running: the vmem host port idles
-    top->start_i = 1;
+    *hw->rsel = RdStatus;  // no state read while running: the vmem host port idles
+    *hw->start = 1;
     tick();
-    top->start_i = 0;
+    *hw->start = 0;
     // A validated program terminates; the bound turns a hardware hang into an error.
     const uint64_t limit = uint64_t{1} << 36;
     uint64_t n = 0;
-    while (!top->done_o) {
+    while (!*hw->done) {
       tick();
       if (++n > limit) fail("rtl: no HALT after {} cycles (net {}, {} samples)", limit, b.net, P);
     }
@@ -400,14 +460,18 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
          m.arch.name, arch::arch_hash(m.arch));
   if (m.arch.kind != arch::Kind::SNN) fail("rtl: arch {}: kind must be snn, not ann", m.arch.name);
   m.regs = arch_regs(m.arch);
+  m.model = rtl_model_for(m.prog);
   m.check_fits();
-  m.hw = std::make_unique<VerilatedModel<Vsnpu_top>>("snpu", !m.opt.fst_trace.empty());
+  const bool trace = !m.opt.fst_trace.empty();
+  if (m.model == RtlModel::EVENT)
+    m.hw = std::make_unique<MachineOf<Vsnpu_event>>(trace);
+  else
+    m.hw = std::make_unique<MachineOf<Vsnpu_top>>(trace);
   m.ctx = &m.hw->context();
-  m.top = &m.hw->model();
-  if (!m.opt.fst_trace.empty()) {
+  if (trace) {
 #if VM_TRACE_FST
     m.fst = std::make_unique<VerilatedFstC>();
-    m.top->trace(m.fst.get(), 99);
+    m.hw->trace(m.fst.get());
     m.fst->open(m.opt.fst_trace.c_str());
     if (!m.fst->isOpen()) fail("rtl: cannot open FST trace {}", m.opt.fst_trace);
 #else
@@ -425,7 +489,7 @@ RtlBackend::~RtlBackend() {
 #if VM_TRACE_FST
   if (m.fst) m.fst->close();
 #endif
-  if (m.top) m.top->final();
+  if (m.hw) m.hw->final();
   if (params::kCoverage && m.ctx) {
     std::string path = m.opt.coverage_file;
     if (path.empty()) {
@@ -466,5 +530,6 @@ bool RtlBackend::active(uint32_t p) {
   return impl_->read(RdActive, p) != 0;
 }
 uint64_t RtlBackend::total_ticks() const { return impl_->ticks; }
+RtlModel RtlBackend::model() const { return impl_->model; }
 
 }  // namespace spikenerf::rtl

@@ -21,7 +21,18 @@ struct RtlOptions {
                                   // (empty: $SPIKENERF_RTL_COVERAGE_DIR/rtl_<n>.dat if set)
 };
 
-// The compiled-in maxima of the verilated model (rtl/CMakeLists.txt, SPIKENERF_RTL_ARCH).
+// The two verilated builds of snpu_top (docs/architecture.md, "Two verilated models"): the
+// windowed model has the spike buffer's window slots, the lane files and the time_batched
+// sequencer; the event model is built without them (Windows = 0, WMax = BMax = 1), so the
+// event loop order pays nothing for windows.
+enum class RtlModel { EVENT, WINDOWED };
+const char* to_string(RtlModel m);
+// The one place the harness chooses: a program with a WIN instruction in any network runs on
+// the windowed model, every other program on the event model.
+RtlModel rtl_model_for(const isa::Program& p);
+
+// The compiled-in maxima of a verilated model (rtl/CMakeLists.txt, SPIKENERF_RTL_ARCH); the
+// two models differ only in max_window and max_batch.
 struct RtlLimits {
   std::string arch;
   int cores, lanes, enc_lanes, ets_lanes, fifo_ring, max_links;  // max_links: link registers per router path
@@ -32,7 +43,7 @@ struct RtlLimits {
   int max_batch;   // entries of the lane psum and membrane files: W · min(B, packet) and S bound
 
 };
-RtlLimits rtl_limits();
+RtlLimits rtl_limits(RtlModel m = RtlModel::WINDOWED);
 
 class RtlBackend : public sim::Backend {
  public:
@@ -42,6 +53,7 @@ class RtlBackend : public sim::Backend {
   RtlBackend& operator=(const RtlBackend&) = delete;
 
   std::string name() const override { return "rtl"; }
+  RtlModel model() const;  // rtl_model_for(the program)
   sim::BackendResult run(const sim::SampleBatch& batch) override;
   sim::BackendResult run_fixed(const sim::FixedBatch& b);
 

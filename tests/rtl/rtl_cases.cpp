@@ -111,6 +111,7 @@ void compare_backends(const isa::Program& prog, const arch::ArchSpec& a, const s
   rtl::RtlBackend rtl(prog, a, ro);
   const sim::BackendResult rr = rtl.run_fixed(fb);
   res.rtl_cycles = rr.counters.cycles;
+  res.rtl_model = rtl.model();
 
   for (size_t i = 0; i < gr.raw.size(); ++i)
     if (i >= rr.raw.size() || gr.raw[i] != rr.raw[i]) {

@@ -3,6 +3,7 @@
 // run through golden, rtl and systemc, compared field by field.
 #include "arch/src/spec.hpp"
 #include "compiler/isa/program.hpp"
+#include "rtl/tb/rtl_backend.hpp"
 #include "sim/backend.hpp"
 #include "sim/common/quantize_inputs.hpp"
 
@@ -21,6 +22,7 @@ struct CaseResult {
   std::string arch;              // one-line summary of the config
   size_t samples = 0;
   uint64_t rtl_cycles = 0, systemc_cycles = 0;
+  rtl::RtlModel rtl_model = rtl::RtlModel::WINDOWED;  // the verilated model the case ran on
   std::string windowed;          // run_windowed_case: "W=.. B=.. orders=.."
   bool time_batched = false;     // the schedule has a time_batched layer
   std::vector<std::string> mismatches;  // empty: bit-identical to golden, cycles as systemc

@@ -26,10 +26,11 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
   const uint64_t first = env_u64("RTL_REGRESS_FIRST", 1);
   const uint64_t count = env_u64("RTL_REGRESS_COUNT", 60);
   const bool verbose = env_u64("RTL_REGRESS_VERBOSE", 0) != 0;
-  uint64_t failed = 0, samples = 0;
+  uint64_t failed = 0, samples = 0, on_event = 0;
   for (uint64_t seed = first; seed < first + count; ++seed) {
     const CaseResult r = run_case(seed);
     samples += r.samples;
+    on_event += r.rtl_model == rtl::RtlModel::EVENT;
     if (verbose)
       std::printf("seed %llu: %zu samples, %s, rtl %llu cycles, systemc %llu cycles, %s\n",
                   static_cast<unsigned long long>(seed), r.samples, r.arch.c_str(),
@@ -43,11 +44,12 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
                     << "\n  rerun: tests/regress --seed " << seed;
     }
   }
-  std::printf("rtl regression: seeds %llu..%llu, %llu cases, %llu samples, %llu mismatching\n",
+  std::printf("rtl regression: seeds %llu..%llu, %llu cases (%llu on the event model), %llu samples, %llu mismatching\n",
               static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + count - 1),
-              static_cast<unsigned long long>(count), static_cast<unsigned long long>(samples),
-              static_cast<unsigned long long>(failed));
+              static_cast<unsigned long long>(count), static_cast<unsigned long long>(on_event),
+              static_cast<unsigned long long>(samples), static_cast<unsigned long long>(failed));
   EXPECT_EQ(failed, 0u);
+  EXPECT_EQ(on_event, count);  // programs without WIN: the event model (rtl_model_for)
 }
 
 // Issue 14 (docs/architecture.md, "time_batched in RTL"): the regression's random programs
@@ -58,12 +60,13 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
 // RTL_REGRESS_WINDOWED=N runs N cases instead (tests/regress's seeds are event programs).
 void windowed_regression(bool event_only, uint64_t want) {
   want = env_u64("RTL_REGRESS_WINDOWED", want);
-  uint64_t cases = 0, failed = 0, tb = 0, seed = 1;
+  uint64_t cases = 0, failed = 0, tb = 0, on_windowed = 0, seed = 1;
   for (; cases < want; ++seed) {
     const CaseResult r = run_windowed_case(seed, event_only);
     if (r.samples == 0) continue;  // skipped
     ++cases;
     tb += r.time_batched;
+    on_windowed += r.rtl_model == rtl::RtlModel::WINDOWED;
     if (!r.mismatches.empty()) {
       ++failed;
       std::string all;
@@ -72,10 +75,13 @@ void windowed_regression(bool event_only, uint64_t want) {
                     << " samples):" << all;
     }
   }
-  std::printf("windowed rtl regression: %llu cases (seeds 1..%llu), %llu with time_batched layers, %llu mismatching\n",
+  std::printf("windowed rtl regression: %llu cases (seeds 1..%llu, %llu on the windowed model), %llu with "
+              "time_batched layers, %llu mismatching\n",
               static_cast<unsigned long long>(cases), static_cast<unsigned long long>(seed - 1),
-              static_cast<unsigned long long>(tb), static_cast<unsigned long long>(failed));
+              static_cast<unsigned long long>(on_windowed), static_cast<unsigned long long>(tb),
+              static_cast<unsigned long long>(failed));
   EXPECT_EQ(failed, 0u);
+  EXPECT_EQ(on_windowed, cases);  // every program with WIN: the windowed model
   if (!event_only) {
     EXPECT_GE(tb, want / 2);
   }

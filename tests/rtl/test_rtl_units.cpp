@@ -365,6 +365,40 @@ TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
   EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(ev, s), small_arch(), no_hash()));
 }
 
+// docs/architecture.md, "Two verilated models": rtl_model_for runs a program with a WIN on the
+// windowed model and every other program on the event model (no window slots, no lane files).
+// One-step windows of batch 1 would fit the event model's single slot, so they show that the
+// choice follows the WIN and not the sizes; each case is golden- and systemc-exact on the model
+// it ran on. The event model refuses a WIN outright (a wrong choice is an error, not a run
+// without the window's loop order).
+TEST(RtlMachine, ProgramsWithWinRunOnTheWindowedModelOthersOnTheEventModel) {
+  EXPECT_EQ(rtl::rtl_limits(rtl::RtlModel::EVENT).max_window, 1);
+  EXPECT_EQ(rtl::rtl_limits(rtl::RtlModel::EVENT).max_batch, 1);
+  EXPECT_GT(rtl::rtl_limits(rtl::RtlModel::WINDOWED).max_window, 1);
+  isa::RandomProgramOptions one;
+  one.nets = 1;
+  const isa::Program ev = isa::random_program(5, one);
+  const sim::FixedBatch b = sim::quantize_inputs(sim::random_batch(5, ev, 0, 2, 3), ev);
+  isa::LoopSchedule s;
+  s.window = 1;
+  s.batch = 1;
+  const size_t L = ev.nets[0].layers.size();
+  s.order.assign(L, isa::LoopOrder::EVENT);
+  const isa::Program w_ev = isa::reschedule(ev, s);
+  s.order.assign(L, isa::LoopOrder::TIME_BATCHED);
+  const isa::Program w_tb = isa::reschedule(ev, s);
+  const std::pair<const isa::Program*, rtl::RtlModel> cases[] = {
+      {&ev, rtl::RtlModel::EVENT}, {&w_ev, rtl::RtlModel::WINDOWED}, {&w_tb, rtl::RtlModel::WINDOWED}};
+  for (const auto& [p, want] : cases) {
+    SCOPED_TRACE(rtl::to_string(want));
+    EXPECT_STREQ(rtl::to_string(rtl::rtl_model_for(*p)), rtl::to_string(want));
+    CaseResult res;
+    compare_backends(*p, small_arch(), b, true, res);
+    EXPECT_STREQ(rtl::to_string(res.rtl_model), rtl::to_string(want));
+    for (const auto& m : res.mismatches) ADD_FAILURE() << m;
+  }
+}
+
 TEST(RtlMachine, SeveralWidthsSaturationAndEtsCutInOneLsb) {
   // 8-bit vmem: bias 120 + 3 V_th of input each step saturates; a negative-bias neuron hits
   // the low rail; σ's acc walks so that L crosses tau within one LSB at the second sample.
