@@ -213,6 +213,11 @@ struct RtlBackend::Impl {
              arch.name, what, v, max, L.arch);
     };
     if (arch.kind != arch::Kind::SNN) fail("rtl: arch {}: kind must be snn, not ann", arch.name);
+    // docs/architecture.md, "Parallel steps": the RTL has one adder and one update unit per lane.
+    if (arch.time_batch.parallel_steps > 1)
+      fail("rtl: arch {}: time_batch.parallel_steps = {}: the RTL has one adder and one update unit per lane "
+           "(parallel steps run on systemc only)",
+           arch.name, arch.time_batch.parallel_steps);
     need("cores", regs.cores, static_cast<uint64_t>(L.cores));
     need("lanes_per_core", regs.lanes, static_cast<uint64_t>(L.lanes));
     need("encoder.lanes", regs.enc, static_cast<uint64_t>(L.enc_lanes));

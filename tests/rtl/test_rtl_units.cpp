@@ -365,6 +365,31 @@ TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
   EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(ev, s), small_arch(), no_hash()));
 }
 
+// docs/architecture.md, "Parallel steps": P > 1 is refused in one line naming the field; the
+// same program on the same arch with P = 1 runs.
+TEST(RtlMachine, RefusesParallelSteps) {
+  isa::LoopSchedule s;
+  s.window = 2;
+  s.batch = 1;
+  isa::RandomProgramOptions one;
+  one.nets = 1;
+  const isa::Program p = isa::reschedule(isa::random_program(3, one), s);
+  arch::ArchSpec a = small_arch();
+  a.dataflow = arch::Dataflow::TIME_BATCHED;
+  a.time_batch = {2, 1, 2, uint64_t{1} << 20, 2};
+  a.spike_fifo.depth = std::max(a.spike_fifo.depth, 2 * a.lanes_per_core);
+  try {
+    rtl::RtlBackend r(p, a, no_hash());
+    ADD_FAILURE() << "parallel_steps 2 was accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("time_batch.parallel_steps = 2"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  a.time_batch.parallel_steps = 1;
+  EXPECT_NO_THROW(rtl::RtlBackend(p, a, no_hash()));
+}
+
 // docs/architecture.md, "Two verilated models": rtl_model_for runs a program with a WIN on the
 // windowed model and every other program on the event model (no window slots, no lane files).
 // One-step windows of batch 1 would fit the event model's single slot, so they show that the
