@@ -222,7 +222,8 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
   sub.add_flag("--no-images", f->no_images, "write only the report");
   sub.add_flag("--quiet", f->quiet, "no progress bar");
   sub.add_option("--dataflow-windows", f->df_windows,
-                 "golden with --arch: time windows W of the time_batched dataflow model (report key dataflow_model)")
+                 "golden with --arch: time windows W of the time_batched dataflow model (report key dataflow_model; "
+                 "parallel steps P from --arch's time_batch.parallel_steps, min(P, W) per window)")
       ->delimiter(',')->check(CLI::Range(1, 8192));
   sub.add_option("--dataflow-batches", f->df_batches, "golden with --arch: sample batches B of the dataflow model")
       ->delimiter(',')->check(CLI::Range(1, 65536));

@@ -206,6 +206,7 @@ SnnAccesses dataflow_accesses(const DataflowTally& t, size_t g, Dataflow df, con
                               const arch::ArchSpec& a) {
   if (g >= t.grid().size()) fail("dataflow model: grid point {} of {}", g, t.grid().size());
   SnnAccesses x = snn_event_accesses(c, p, a);
+  x.spike_buffer_steps = 1;  // the event order keeps one step (the program run may have windows)
   const uint32_t W = t.grid().windows[g / t.grid().batches.size()], B = t.grid().batches[g % t.grid().batches.size()];
   double wrd = 0, steps_n = 0, ac = 0, uniq = 0, bw = 0, sw = 0;
   for (size_t k = 0; k < p.nets.size() && k < t.layers().size(); ++k)
@@ -274,7 +275,7 @@ json dataflow_report(const DataflowTally& t, const Counters& c, const isa::Progr
   j["ann_cycles"] = ae.cycles;
   j["clock_hz"] = snn.clock_hz;
   j["ann_clock_hz"] = ann.clock_hz;
-  j["grid"] = {{"windows", t.grid().windows}, {"batches", t.grid().batches}};
+  j["grid"] = {{"windows", t.grid().windows}, {"batches", t.grid().batches}, {"parallel_steps", t.grid().parallel_steps}};
   j["packets"] = t.packets();
   const double samples = static_cast<double>(c.samples);
   const SnnBuffers bufs = snn_buffers(p, snn);
