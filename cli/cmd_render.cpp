@@ -223,7 +223,8 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
   sub.add_flag("--quiet", f->quiet, "no progress bar");
   sub.add_option("--dataflow-windows", f->df_windows,
                  "golden with --arch: time windows W of the time_batched dataflow model (report key dataflow_model; "
-                 "parallel steps P from --arch's time_batch.parallel_steps, min(P, W) per window)")
+                 "parallel steps P from --arch's time_batch.parallel_steps, min(P, W) per window, update units from its "
+                 "time_batch.update_units)")
       ->delimiter(',')->check(CLI::Range(1, 8192));
   sub.add_option("--dataflow-batches", f->df_batches, "golden with --arch: sample batches B of the dataflow model")
       ->delimiter(',')->check(CLI::Range(1, 65536));
@@ -301,7 +302,9 @@ Registrar reg("render", "render views of a dataset through a backend (ann, refer
       sim::DataflowGrid g;
       if (!F.df_windows.empty()) g.windows = F.df_windows;
       if (!F.df_batches.empty()) g.batches = F.df_batches;
-      g.parallel_steps = arch::load_arch_named(F.arch).time_batch.parallel_steps;  // 1 without it
+      const arch::ArchSpec as = arch::load_arch_named(F.arch);
+      g.parallel_steps = as.time_batch.parallel_steps;  // 1 without it
+      g.update_units = as.time_batch.update_units;      // 1 without it
       tally.emplace(*prog, g);
     }
     const bool single = be == "systemc" || be == "rtl";

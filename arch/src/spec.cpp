@@ -162,13 +162,15 @@ ArchSpec parse_arch(const std::string& text, const std::string& name) {
       a.time_batch.spike_buffer_bytes = tb.size_bytes("spike_buffer");
       if (tb.has("parallel_steps"))
         a.time_batch.parallel_steps = static_cast<uint32_t>(tb.count("parallel_steps", 1, a.time_batch.time_window));
+      if (tb.has("update_units"))
+        a.time_batch.update_units = static_cast<uint32_t>(tb.count("update_units", 1, a.time_batch.sample_batch));
       tb.done();
-      // One cycle's P updates write their spikes into the FIFO at once (docs/architecture.md,
+      // One cycle's Pu updates write their spikes into the FIFO at once (docs/architecture.md,
       // "Parallel steps").
-      if (a.spike_fifo.depth < uint64_t{a.lanes_per_core} * a.time_batch.parallel_steps)
-        fail("{}: spike_fifo.depth: {} is smaller than lanes_per_core × time_batch.parallel_steps ({}); one cycle's "
+      if (a.spike_fifo.depth < uint64_t{a.lanes_per_core} * a.time_batch.update_units)
+        fail("{}: spike_fifo.depth: {} is smaller than lanes_per_core × time_batch.update_units ({}); one cycle's "
              "spikes must fit",
-             name, a.spike_fifo.depth, uint64_t{a.lanes_per_core} * a.time_batch.parallel_steps);
+             name, a.spike_fifo.depth, uint64_t{a.lanes_per_core} * a.time_batch.update_units);
     } else if (r.has("time_batch")) {
       fail("{}: time_batch: only valid with dataflow: time_batched", name);
     }
@@ -241,6 +243,7 @@ std::string canonical_text(const ArchSpec& a) {
       n("time_batch.spike_buffer_bytes", a.time_batch.spike_buffer_bytes);
       // P = 1 is today's machine: no line, so its hash stays.
       if (a.time_batch.parallel_steps > 1) n("time_batch.parallel_steps", a.time_batch.parallel_steps);
+      if (a.time_batch.update_units > 1) n("time_batch.update_units", a.time_batch.update_units);
     }
   } else {
     n("mac_array.rows", a.mac_array->rows);

@@ -63,11 +63,13 @@ struct TimeBatchSpec {
   uint32_t sample_batch = 1;  // B: samples sharing one weight-row chunk load
   uint32_t psum_entries = 1;  // 32-bit psum registers per lane (needs W·B)
   uint64_t spike_buffer_bytes = 0;  // spike-vector memory (needs W × the packet's vectors of one step)
-  // P: adders and neuron-update units per lane, one per window slot of a group of P
-  // consecutive slots (Parallel Time Batching): a row's adds for the P steps of one sample land
-  // in one cycle, and one sample's P updates run in one cycle (docs/architecture.md,
-  // "Parallel steps"). 1..W; optional, 1 (absent) is the machine without it.
+  // P: adders per lane, one per window slot of a group of P consecutive slots (Parallel Time
+  // Batching): a row's adds for the P steps of one sample land in one cycle (independent psums;
+  // docs/architecture.md, "Parallel steps"). 1..W; optional, 1 (absent) is the machine without.
   uint32_t parallel_steps = 1;
+  // Pu: neuron-update units per lane, each on a different sample of the same step (independent
+  // membranes): a step's S updates take ceil(S / Pu) cycles. 1..B; optional, 1 when absent.
+  uint32_t update_units = 1;
 };
 
 struct MacArraySpec {

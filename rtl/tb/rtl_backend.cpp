@@ -218,6 +218,10 @@ struct RtlBackend::Impl {
       fail("rtl: arch {}: time_batch.parallel_steps = {}: the RTL has one adder and one update unit per lane "
            "(parallel steps run on systemc only)",
            arch.name, arch.time_batch.parallel_steps);
+    if (arch.time_batch.update_units > 1)
+      fail("rtl: arch {}: time_batch.update_units = {}: the RTL has one update unit per lane "
+           "(update units run on systemc only)",
+           arch.name, arch.time_batch.update_units);
     need("cores", regs.cores, static_cast<uint64_t>(L.cores));
     need("lanes_per_core", regs.lanes, static_cast<uint64_t>(L.lanes));
     need("encoder.lanes", regs.enc, static_cast<uint64_t>(L.enc_lanes));

@@ -30,11 +30,12 @@ DataflowTally::DataflowTally(const isa::Program& p, DataflowGrid g) : prog_(&p),
   for (uint32_t b : grid_.batches)
     if (b == 0) fail("dataflow model: a sample batch must be ≥ 1");
   if (grid_.parallel_steps == 0) fail("dataflow model: parallel steps must be ≥ 1");
+  if (grid_.update_units == 0) fail("dataflow model: update units must be ≥ 1");
   nets_.resize(p.nets.size());
   for (size_t k = 0; k < p.nets.size(); ++k) {
     nets_[k].resize(p.nets[k].layers.size());
     for (auto& l : nets_[k])
-      l.unique_rows = l.batch_windows = l.sample_windows = l.row_groups = l.sample_groups =
+      l.unique_rows = l.batch_windows = l.sample_windows = l.row_groups = l.sample_groups = l.update_groups =
           std::vector<uint64_t>(grid_.size(), 0);
   }
 }
@@ -81,7 +82,7 @@ void DataflowTally::add_packet(size_t net, const SpikeTrace& tr) {
   std::vector<uint64_t> acc(words);
   for (size_t l = 0; l < L; ++l) {
     auto& a = add[l];
-    a.unique_rows = a.batch_windows = a.sample_windows = a.row_groups = a.sample_groups =
+    a.unique_rows = a.batch_windows = a.sample_windows = a.row_groups = a.sample_groups = a.update_groups =
         std::vector<uint64_t>(grid_.size(), 0);
     const uint32_t rows = tr.rows(static_cast<uint32_t>(l));
     for (int p = 0; p < P; ++p) {
@@ -121,6 +122,9 @@ void DataflowTally::add_packet(size_t net, const SpikeTrace& tr) {
           for (size_t wi = 0; wi < ids.size(); ++wi) {
             const uint64_t n = windows_hit(acc.data(), words, ids[wi]);
             (r < rows ? a.unique_rows : a.batch_windows)[wi * nb + bi] += n;
+            if (r == rows)
+              a.update_groups[wi * nb + bi] += popcount(acc.data(), words) *
+                                               ((static_cast<uint64_t>(b1 - b0) + grid_.update_units - 1) / grid_.update_units);
           }
         }
       }
@@ -139,6 +143,7 @@ void DataflowTally::add_packet(size_t net, const SpikeTrace& tr) {
       d.sample_windows[g] += add[l].sample_windows[g];
       d.row_groups[g] += add[l].row_groups[g];
       d.sample_groups[g] += add[l].sample_groups[g];
+      d.update_groups[g] += add[l].update_groups[g];
     }
   }
 }
@@ -159,6 +164,7 @@ void DataflowTally::merge(const DataflowTally& o) {
         d.sample_windows[g] += s.sample_windows[g];
         d.row_groups[g] += s.row_groups[g];
         d.sample_groups[g] += s.sample_groups[g];
+        d.update_groups[g] += s.update_groups[g];
       }
     }
 }
@@ -192,7 +198,7 @@ uint64_t dataflow_cycles(const DataflowTally& t, size_t g, Dataflow df, const Co
       if (df == Dataflow::EVENT)
         cyc += ch * (x.layer_steps * (1 + tm.vm) + x.spike_events * tm.wf);
       else
-        cyc += ch * (std::max(x.unique_rows[g] * tm.wf, x.row_groups[g]) + x.sample_groups[g] * 2);
+        cyc += ch * (std::max(x.unique_rows[g] * tm.wf, x.row_groups[g]) + x.sample_groups[g] + x.update_groups[g]);
     }
     instr = std::max<uint64_t>(instr, uint64_t{t.t_max()} * (net.layers.size() + 2) + 4);
     cyc += c.sample_steps / std::max<size_t>(p.nets.size(), 1) * ((net.consts.n_inputs + a.encoder.lanes - 1) / a.encoder.lanes);
@@ -275,7 +281,8 @@ json dataflow_report(const DataflowTally& t, const Counters& c, const isa::Progr
   j["ann_cycles"] = ae.cycles;
   j["clock_hz"] = snn.clock_hz;
   j["ann_clock_hz"] = ann.clock_hz;
-  j["grid"] = {{"windows", t.grid().windows}, {"batches", t.grid().batches}, {"parallel_steps", t.grid().parallel_steps}};
+  j["grid"] = {{"windows", t.grid().windows}, {"batches", t.grid().batches}, {"parallel_steps", t.grid().parallel_steps},
+               {"update_units", t.grid().update_units}};
   j["packets"] = t.packets();
   const double samples = static_cast<double>(c.samples);
   const SnnBuffers bufs = snn_buffers(p, snn);

@@ -64,6 +64,8 @@ struct DataflowGrid {
   std::vector<uint32_t> windows = {1}, batches = {1};
   // P of the time_batched points (the arch's time_batch.parallel_steps), min(P, W) per window.
   uint32_t parallel_steps = 1;
+  // Pu: neuron-update units per lane (the arch's time_batch.update_units).
+  uint32_t update_units = 1;
   size_t size() const { return windows.size() * batches.size(); }
 };
 
@@ -77,8 +79,11 @@ struct LayerTally {
   std::vector<uint64_t> sample_windows;  // (sample, window) pairs in which the layer ran
   // With P parallel steps a window's slots form groups of min(P, W) (docs/architecture.md,
   // "Parallel steps"): (row, sample, group) with a spike (a row's add cycles; the spikes for
-  // P = 1), and (sample, group) in which the layer ran (the update cycles; layer_steps for P = 1).
+  // P = 1), and (sample, group) in which the layer ran (layer_steps for P = 1).
   std::vector<uint64_t> row_groups, sample_groups;
+  // Σ over (batch, step the batch ran) of ceil(batch samples / Pu): the update cycles of Pu
+  // update units (layer_steps for Pu = 1 when a batch's samples run the same steps).
+  std::vector<uint64_t> update_groups;
 };
 
 class DataflowTally {

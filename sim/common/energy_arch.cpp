@@ -272,11 +272,11 @@ ArchArea snn_arch_area(const arch::ArchSpec& a, const arch::EnergyTable& t) {
   const double C = a.cores;
   pc["weight_sram"] = mm2(C * t.sram_area(a.weight_sram.size_bytes));
   pc["vmem_sram"] = mm2(C * t.sram_area(a.vmem_sram.size_bytes));
-  // Per lane P adders and P neuron-update units (time_batch.parallel_steps, 1 without it), one
-  // psum register.
-  const double P = a.time_batch.parallel_steps;
+  // Per lane P adders (time_batch.parallel_steps), one psum register and Pu neuron-update units
+  // (time_batch.update_units; both 1 without them).
+  const double P = a.time_batch.parallel_steps, Pu = a.time_batch.update_units;
   pc["ac_lanes"] = mm2(C * a.lanes_per_core *
-                       (P * t.add_area(kPsumBits) + t.rf_write.area_m2 + P * (t.add_area(a.vmem_bits) + t.cmp_area(a.vmem_bits))));
+                       (P * t.add_area(kPsumBits) + t.rf_write.area_m2 + Pu * (t.add_area(a.vmem_bits) + t.cmp_area(a.vmem_bits))));
   pc["encoder"] = mm2(a.encoder.lanes * (t.rng_hash.area_m2 + t.cmp_area(32)));
   pc["spike_fifo"] = mm2(C * a.spike_fifo.depth * t.rf_write.area_m2 * kSpikeAddrBits / t.rf_write.bits);
   pc["router"] = mm2(C * t.router_hop.area_m2);

@@ -127,9 +127,10 @@ void NeuronCore::compute(size_t p, uint32_t k) {
 // docs/architecture.md, "Dataflows": batch i of a time_batched window. Each (step, sample)
 // forms its exact psum as in the event order; the weight chunk of a row is read once for the
 // batch's window, the membranes once per sample. With P parallel steps ("Parallel steps") the
-// window's slots form groups of P: a row's adds for one (sample, group) land in one cycle, and
-// the updates run group-major, one (sample, group) per cycle with its steps in order, so each
-// sample's steps apply in order.
+// window's slots form groups of P: a row's adds for one (sample, group) land in one cycle (P
+// adders, one per slot: independent psums). The updates run step-major, Pu samples of one step
+// per cycle (Pu update units, `time_batch.update_units`: independent membranes), so each
+// sample's steps apply in order, one per cycle.
 void NeuronCore::compute_tb(size_t i) {
   const isa::Network& net = *m_.cfg.net;
   const isa::LayerDesc& d = net.layers[layer_];
@@ -138,25 +139,33 @@ void NeuronCore::compute_tb(size_t i) {
   if (c.ac_per_layer.size() < net.layers.size()) c.ac_per_layer.resize(net.layers.size(), 0);
   if (c.spikes_per_layer.size() < net.layers.size()) c.spikes_per_layer.resize(net.layers.size(), 0);
   const Item bt = items_[i];  // p = offset into batch_samples_, k = its count
-  const uint32_t P = std::min(m_.cfg.tm.par, win_n_), G = static_cast<uint32_t>(ceil_div(win_n_, P));
-  const uint64_t S = bt.k, Q = S * win_n_;
-  rows_.assign(d.fan_in(), 0);
+  const uint32_t P = std::min(m_.cfg.tm.par, win_n_);
+  const uint64_t S = bt.k, Q = S * win_n_, J = ceil_div(S, m_.cfg.tm.upd);  // J: update cycles per step
+  const size_t fan_in = d.fan_in();
+  rows_.assign(fan_in, 0);
+  grp_.assign(fan_in * S, 0);  // per (sample, row): 1 + the last slot group with a spike on it
   const bool via_router = !m_.cfg.skip_idle;
   std::vector<std::vector<uint32_t>> ids(via_router ? slice_.chunks : 0);
-  std::vector<std::vector<uint32_t>> fired(slice_.chunks, std::vector<uint32_t>(S * G, 0));
+  std::vector<std::vector<uint32_t>> fired(slice_.chunks, std::vector<uint32_t>(win_n_ * J, 0));
   std::vector<uint32_t> f(slice_.chunks);
-  uint64_t n_spk = 0, adds = 0, u = 0;
-  for (uint32_t g = 0; g < G; ++g)
-    for (uint64_t j = 0; j < S; ++j, ++u) {
+  std::vector<uint8_t> hit(fan_in);
+  uint64_t n_spk = 0, adds = 0;
+  for (uint32_t k = 0; k < win_n_; ++k)
+    for (uint64_t j = 0; j < S; ++j) {
       const size_t p = batch_samples_[bt.p + j];
-      grp_.assign(d.fan_in(), 0);
-      for (uint32_t k = g * P; k < std::min(win_n_, (g + 1) * P); ++k) {
-        n_spk += accumulate(p, k, &grp_);
-        std::fill(f.begin(), f.end(), 0u);
-        update(p, k, f.data(), via_router ? &ids : nullptr);
-        for (uint32_t ch = 0; ch < slice_.chunks; ++ch) fired[ch][u] += f[ch];
-      }
-      for (size_t r = 0; r < grp_.size(); ++r) adds += grp_[r], rows_[r] |= grp_[r];
+      const uint32_t g1 = 1 + k / P;
+      std::fill(hit.begin(), hit.end(), 0);
+      n_spk += accumulate(p, k, &hit);
+      std::fill(f.begin(), f.end(), 0u);
+      update(p, k, f.data(), via_router ? &ids : nullptr);
+      const uint64_t u = k * J + j / m_.cfg.tm.upd;
+      for (uint32_t ch = 0; ch < slice_.chunks; ++ch) fired[ch][u] += f[ch];
+      uint32_t* last = grp_.data() + j * fan_in;
+      for (size_t r = 0; r < fan_in; ++r)
+        if (hit[r]) {
+          rows_[r] = 1;
+          if (last[r] != g1) ++adds, last[r] = g1;
+        }
     }
   uint64_t U = 0;
   for (uint8_t r : rows_) U += r;

@@ -70,7 +70,8 @@ class NeuronCore : public ClockedModule {
   std::vector<Push> pushes_;       // time_batched: the step's FIFO pushes
   size_t push_i_ = 0;
   uint64_t item_left_ = 0;
-  std::vector<uint8_t> rows_, grp_;  // rows spiking in the batch's window; in one (sample, slot group)
+  std::vector<uint8_t> rows_;   // rows spiking in the batch's window
+  std::vector<uint32_t> grp_;   // per (sample, row): 1 + the last slot group that spiked on it
   uint64_t tb_weight_fetch_ = 0;
   uint64_t fin_value_ = 0;
   CoreSlice slice_;

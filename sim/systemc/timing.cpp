@@ -16,6 +16,7 @@ Timing make_timing(const arch::ArchSpec& a) {
   t.vmem_ports = a.vmem_sram.ports;
   t.hop_cycles = a.router.hop_cycles;
   t.par = a.dataflow == arch::Dataflow::TIME_BATCHED ? a.time_batch.parallel_steps : 1;
+  t.upd = a.dataflow == arch::Dataflow::TIME_BATCHED ? a.time_batch.update_units : 1;
   t.hops.assign(a.cores, 1);
   for (uint32_t c = 0; c < a.cores; ++c) t.hops[c] = arch::broadcast_hops_from(a.router.topology, a.cores, c);
   t.wf = static_cast<uint32_t>(ceil_div(t.w_row_bits, t.w_beat_bits));

@@ -21,7 +21,8 @@ struct Timing {
   uint32_t w_row_bits = 16, w_beat_bits = 16;
   uint32_t vmem_ports = 2;  // 1: the neuron update reads then writes its row; 2: both at once
   uint32_t hop_cycles = 1;  // link registers per router hop
-  uint32_t par = 1;         // time_batch.parallel_steps: adders and update units per lane
+  uint32_t par = 1;         // time_batch.parallel_steps: adders per lane, one per slot of a group
+  uint32_t upd = 1;         // time_batch.update_units: neuron-update units per lane, one per sample
   std::vector<uint32_t> hops = {1};  // per core: hops of its broadcast path
   // Closed form of that structure.
   uint32_t wf = 1;  // beats per weight row: ceil(w_row_bits / w_beat_bits)
@@ -67,9 +68,10 @@ CoreStep fifo_steps(const std::vector<Push>& pushes, uint64_t depth, uint64_t H)
 // steps"): the bias read and psum clear (1), the S membrane loads into the lane registers (one
 // vmem row per cycle), each of the U rows with a spike in the batch's window wf beats plus one
 // cycle per further add cycle on it (`adds` in all: one per (step, sample) that spiked on the
-// row, or with P parallel steps one per (sample, slot group)), then the neuron updates (one
-// (sample, slot group) per cycle, each pushing its spikes) and the S membrane write-backs.
-// `fired[u]` = spikes of update cycle u (group-major); appended to `out`.
+// row, or with P parallel steps one per (sample, slot group)), then the neuron updates (step
+// by step, Pu samples of a step per cycle: n · ceil(S / Pu) cycles, each pushing its spikes)
+// and the S membrane write-backs. `fired[u]` = spikes of update cycle u (step-major); appended
+// to `out`.
 void tb_chunk_pushes(uint64_t S, uint64_t U, uint64_t adds, const std::vector<uint32_t>& fired, const Timing& tm,
                      std::vector<Push>& out);
 

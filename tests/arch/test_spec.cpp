@@ -118,27 +118,39 @@ TEST(ArchSpec, Dataflow) {
   expect_reject(replace(tb, "psum_entries: 32, ", ""), "time_batch.psum_entries: missing");
 }
 
-// issue 14, parallel steps: P adders and update units per lane, 1..W; absent (or 1) adds no
-// canonical line, so today's time_batched configs keep their hash.
+// issue 14, parallel steps: P adders per lane, 1..W, and Pu update units per lane, 1..B;
+// absent (or 1) adds no canonical line, so today's time_batched configs keep their hash.
 TEST(ArchSpec, ParallelSteps) {
   const std::string tb = std::string(kGood) +
                          "dataflow: time_batched\ntime_batch: {time_window: 4, sample_batch: 8, psum_entries: 32, "
                          "spike_buffer: 64 KiB}\n";
   const ArchSpec a = parse_arch(tb, "x.yaml");
   EXPECT_EQ(a.time_batch.parallel_steps, 1u);
-  const std::string one = replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 1");
+  EXPECT_EQ(a.time_batch.update_units, 1u);
+  const std::string one = replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 1, update_units: 1");
   EXPECT_EQ(canonical_text(parse_arch(one, "x.yaml")), canonical_text(a));
   EXPECT_EQ(canonical_text(a).find("parallel_steps"), std::string::npos);
+  EXPECT_EQ(canonical_text(a).find("update_units"), std::string::npos);
   const ArchSpec p2 = parse_arch(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 2"), "x.yaml");
   EXPECT_EQ(p2.time_batch.parallel_steps, 2u);
   EXPECT_NE(arch_hash(p2), arch_hash(a));
+  const ArchSpec u2 = parse_arch(replace(tb, "psum_entries: 32", "psum_entries: 32, update_units: 2"), "x.yaml");
+  EXPECT_EQ(u2.time_batch.update_units, 2u);
+  EXPECT_NE(arch_hash(u2), arch_hash(a));
+  EXPECT_NE(arch_hash(u2), arch_hash(p2));
   expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 5"),
                 "time_batch.parallel_steps: 5 is out of range [1, 4]");
   expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 0"),
                 "time_batch.parallel_steps: 0 is out of range [1, 4]");
-  // kGood: 4 lanes, a FIFO of 8: P = 3 would write 12 spikes in one cycle.
-  expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 3"),
-                "spike_fifo.depth: 8 is smaller than lanes_per_core × time_batch.parallel_steps (12)");
+  expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, update_units: 9"),
+                "time_batch.update_units: 9 is out of range [1, 8]");
+  expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, update_units: 0"),
+                "time_batch.update_units: 0 is out of range [1, 8]");
+  // kGood: 4 lanes, a FIFO of 8: Pu = 3 would write 12 spikes in one cycle; P = 4 adds no
+  // spikes per cycle (its adds are psums), so it fits.
+  expect_reject(replace(tb, "psum_entries: 32", "psum_entries: 32, update_units: 3"),
+                "spike_fifo.depth: 8 is smaller than lanes_per_core × time_batch.update_units (12)");
+  EXPECT_NO_THROW(parse_arch(replace(tb, "psum_entries: 32", "psum_entries: 32, parallel_steps: 4"), "x.yaml"));
 }
 
 TEST(ArchSpec, ShippedConfigsLoad) {

@@ -365,9 +365,20 @@ TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
   EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(ev, s), small_arch(), no_hash()));
 }
 
-// docs/architecture.md, "Parallel steps": P > 1 is refused in one line naming the field; the
-// same program on the same arch with P = 1 runs.
+// docs/architecture.md, "Parallel steps": P > 1 and Pu > 1 are refused in one line naming the
+// field; the same program on the same arch with 1 runs.
 TEST(RtlMachine, RefusesParallelSteps) {
+  // One error line naming the field (`what` = value).
+  const auto expect_refused = [](const isa::Program& p, const arch::ArchSpec& a, const std::string& what) {
+    try {
+      rtl::RtlBackend r(p, a, no_hash());
+      ADD_FAILURE() << what << " was accepted";
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find(what), std::string::npos) << m;
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+  };
   isa::LoopSchedule s;
   s.window = 2;
   s.batch = 1;
@@ -376,18 +387,18 @@ TEST(RtlMachine, RefusesParallelSteps) {
   const isa::Program p = isa::reschedule(isa::random_program(3, one), s);
   arch::ArchSpec a = small_arch();
   a.dataflow = arch::Dataflow::TIME_BATCHED;
-  a.time_batch = {2, 1, 2, uint64_t{1} << 20, 2};
+  a.time_batch = {2, 1, 2, uint64_t{1} << 20, 2, 1};
   a.spike_fifo.depth = std::max(a.spike_fifo.depth, 2 * a.lanes_per_core);
-  try {
-    rtl::RtlBackend r(p, a, no_hash());
-    ADD_FAILURE() << "parallel_steps 2 was accepted";
-  } catch (const Error& e) {
-    const std::string m = e.what();
-    EXPECT_NE(m.find("time_batch.parallel_steps = 2"), std::string::npos) << m;
-    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-  }
+  expect_refused(p, a, "time_batch.parallel_steps = 2");
   a.time_batch.parallel_steps = 1;
   EXPECT_NO_THROW(rtl::RtlBackend(p, a, no_hash()));
+  // Update units (one per sample of a step) are not built either.
+  s.batch = 2;
+  const isa::Program p2 = isa::reschedule(isa::random_program(3, one), s);
+  a.time_batch = {2, 2, 4, uint64_t{1} << 20, 1, 2};
+  expect_refused(p2, a, "time_batch.update_units = 2");
+  a.time_batch.update_units = 1;
+  EXPECT_NO_THROW(rtl::RtlBackend(p2, a, no_hash()));
 }
 
 // docs/architecture.md, "Two verilated models": rtl_model_for runs a program with a WIN on the

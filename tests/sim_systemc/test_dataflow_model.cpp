@@ -85,7 +85,8 @@ TEST(DataflowModel, EventCountsEqualSystemcCounters) {
 // Issue 14: the time_batched counts the model derives from the event run's trace equal the
 // counters systemc measures running the program rescheduled for that window and batch; priced,
 // the memory and register terms agree.
-// With parallel steps (P = 1 + seed mod W on the arch, "Parallel steps") the counts are the same.
+// With parallel steps (P = 1 + seed mod W, Pu = 1 + seed mod B on the arch, "Parallel steps")
+// the counts are the same.
 TEST(DataflowModel, TimeBatchedCountsEqualSystemcCounters) {
   const arch::ArchSpec a0 = arch::load_arch_named("default");
   const arch::EnergyTable t = arch::load_energy_named("45nm");
@@ -97,10 +98,12 @@ TEST(DataflowModel, TimeBatchedCountsEqualSystemcCounters) {
     s.batch = 1 + static_cast<uint32_t>(seed % 3);
     arch::ArchSpec a = a0;
     a.dataflow = arch::Dataflow::TIME_BATCHED;
-    a.time_batch = {s.window, s.batch, s.window * s.batch, uint64_t{1} << 30, 1 + static_cast<uint32_t>(seed % s.window)};
-    a.spike_fifo.depth = std::max(a.spike_fifo.depth, a.lanes_per_core * a.time_batch.parallel_steps);
+    a.time_batch = {s.window, s.batch, s.window * s.batch, uint64_t{1} << 30, 1 + static_cast<uint32_t>(seed % s.window),
+                    1 + static_cast<uint32_t>(seed % s.batch)};
+    a.spike_fifo.depth = std::max(a.spike_fifo.depth, a.lanes_per_core * a.time_batch.update_units);
     DataflowGrid g;
     g.parallel_steps = a.time_batch.parallel_steps;
+    g.update_units = a.time_batch.update_units;
     g.windows = {s.window};
     g.batches = {s.batch};
     const auto tr = traced(seed, a, g);
@@ -162,5 +165,26 @@ TEST(DataflowModel, ParallelStepGroupsByHand) {
     EXPECT_EQ(L.spike_events, 3u);
     EXPECT_EQ(L.row_groups[0], w.row_groups);
     EXPECT_EQ(L.sample_groups[0], w.sample_groups);
+  }
+}
+
+// The update-unit tally by hand (docs/architecture.md, "Parallel steps"): three samples in
+// batches of 2; samples 0 and 1 run t = 1..4, sample 2 t = 1..2. Batch {0, 1}: 4 steps of
+// ceil(2 / Pu) update cycles, batch {2}: 2 steps of 1. Pu = 1: 4 · 2 + 2 = 10; Pu = 2: 4 + 2 = 6.
+TEST(DataflowModel, UpdateGroupsByHand) {
+  const isa::Program p = spikenerf::test::hand_program(1, 1);
+  for (const uint32_t pu : {1u, 2u}) {
+    SCOPED_TRACE("Pu " + std::to_string(pu));
+    DataflowGrid g;
+    g.windows = {4};
+    g.batches = {2};
+    g.update_units = pu;
+    DataflowTally tally(p, g);
+    SpikeTrace tr;
+    tr.reset(p.nets[0], 3, 4);
+    for (int smp = 0; smp < 3; ++smp)
+      for (uint32_t t = 1; t <= (smp < 2 ? 4u : 2u); ++t) tr.ran(smp, 0, t);
+    tally.add_packet(0, tr);
+    EXPECT_EQ(tally.layers()[0][0].update_groups[0], pu == 1 ? 10u : 6u);
   }
 }

@@ -187,16 +187,16 @@ struct Case {
   BackendResult want, got, ticked;
   bool ok = true;
 };
-// par > 1: the arch gets `window` × `batch` time batching with par parallel steps (and a
-// FIFO that holds one cycle's spikes).
+// par > 1: the arch gets `window` × `batch` time batching with par parallel steps and upd
+// update units (and a FIFO that holds one cycle's spikes).
 Case run_case(isa::Program p, uint64_t seed, std::mt19937_64& g, uint32_t par = 1, uint32_t window = 1,
-              uint32_t batch = 1) {
+              uint32_t batch = 1, uint32_t upd = 1) {
   Case r;
   r.a = random_arch(g);
   if (par > 1) {
     r.a.dataflow = arch::Dataflow::TIME_BATCHED;
-    r.a.time_batch = {window, batch, window * batch, uint64_t{1} << 30, par};
-    r.a.spike_fifo.depth = std::max(r.a.spike_fifo.depth, r.a.lanes_per_core * par);
+    r.a.time_batch = {window, batch, window * batch, uint64_t{1} << 30, par, upd};
+    r.a.spike_fifo.depth = std::max(r.a.spike_fifo.depth, r.a.lanes_per_core * upd);
   }
   p.arch_hash = arch::arch_hash(r.a);
   const int net = static_cast<int>(g() % p.nets.size());
@@ -264,9 +264,10 @@ TEST(SystemcProperty, BitIdenticalToGolden) {
 // cycle-equal (with the cores' stepped-vs-closed-form check), and, when the batch is one
 // hardware packet (the reuse counts are per packet), every dataflow counter equal to golden's.
 // With parallel steps (docs/architecture.md, "Parallel steps"): two thirds of the cases draw
-// P in 2..W (from their own generator, so the cases of P = 1 are those of before).
+// P in 2..W and update units Pu in 1..B (from their own generator, so the cases of P = 1 are
+// those of before).
 TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
-  int cases = 0, one_packet = 0, parallel = 0;
+  int cases = 0, one_packet = 0, parallel = 0, units = 0;
   uint64_t saved = 0;
   for (uint64_t seed = 1; cases < 60; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
@@ -274,8 +275,10 @@ TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
     const isa::Program e = isa::random_program(seed);
     const isa::LoopSchedule s = isa::random_schedule(g, e, 5, 4);
     const uint32_t par = s.window > 1 && gp() % 3 ? 2 + static_cast<uint32_t>(gp() % (s.window - 1)) : 1;
+    const uint32_t upd = par > 1 ? 1 + static_cast<uint32_t>(gp() % s.batch) : 1;
     parallel += par > 1;
-    const Case k = run_case(isa::reschedule(e, s), seed, g, par, s.window, s.batch);
+    units += upd > 1;
+    const Case k = run_case(isa::reschedule(e, s), seed, g, par, s.window, s.batch, upd);
     if (!k.ok) return;
     const arch::ArchSpec& a = k.a;
     const BackendResult &want = k.want, &got = k.got, &ticked = k.ticked;
@@ -301,6 +304,7 @@ TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
   }
   EXPECT_GE(one_packet, 20);
   EXPECT_GE(parallel, 20);
+  EXPECT_GE(units, 10);
   EXPECT_GT(saved, 0u);
 }
 
@@ -331,8 +335,8 @@ TEST(SystemcCycles, TimeBatchedWindowByHand) {
 }
 
 // The same window with P = 2 parallel steps (docs/architecture.md, "Parallel steps"): one slot
-// group, so a row's adds for the sample's two steps land in one cycle and its two updates in
-// one cycle (the FIFO of the tiny arch, 8, holds lanes × P = 8 spikes).
+// group, so a row's adds for the sample's two steps land in one cycle; the updates still take
+// one cycle per step (one sample's steps depend on each other: no cycle chains two updates).
 TEST(SystemcCycles, ParallelStepsWindowByHand) {
   const isa::Program p = spikenerf::test::hand_window_program();
   const FixedBatch b = one_sample();
@@ -340,22 +344,64 @@ TEST(SystemcCycles, ParallelStepsWindowByHand) {
   const BackendResult want = gold.run_fixed(b);
   arch::ArchSpec a = tiny_arch();
   a.dataflow = arch::Dataflow::TIME_BATCHED;
-  a.time_batch = {2, 1, 2, 4096, 2};
+  a.time_batch = {2, 1, 2, 4096, 2, 1};
   for (bool skip : {true, false}) {
     SCOPED_TRACE(skip ? "idle skipping" : "cycle-stepped");
     const BackendResult r = run_sc(p, a, b, skip);
     EXPECT_EQ(r.raw, want.raw);
     // LAYER 0 (tb): S = 1, U = 1 row, one add cycle (both steps in one group). Pushes:
-    // 1 + S + (U·wf + adds − U) + 1 = 4 cycles then both steps' 4 spikes (occ 4, last pop
-    // 4 + 4 = 8); the write-back, 1 cycle: T = 5, the last spike leaves the link at 8 + H = 9.
-    // LAYER 1 (tb, OUT): U = 2 rows, 2 add cycles: 1 + 1 + (2 + 2 − 2) + 1 = 5, + 1 = 6.
-    // CLR 1, SETT 1, WIN 1, ENC 1 + 2, LAYER 0 1 + 9, LAYER 1 1 + 6, LOOP 1, HALT 1 = 25.
-    EXPECT_EQ(r.counters.cycles, 25u);
-    EXPECT_EQ(r.counters.stalls.at("spike_drain"), 4u);
-    EXPECT_EQ(r.counters.busy.at("core0"), 9u + 6u);
+    // 1 + S + (U·wf + adds − U) + 1 = 4 cycles then step 1's 2 spikes (pops 5, 6), 1 cycle then
+    // step 2's 2 (occ 1 + 2, pops 7, 8); the write-back, 1 cycle: T = 6, the last spike leaves
+    // the link at 8 + H = 9. LAYER 1 (tb, OUT): U = 2 rows, 2 add cycles: 1 + 1 + (2 + 2 − 2)
+    // + 1 = 5, + 1 (step 2's update), + 1 = 7.
+    // CLR 1, SETT 1, WIN 1, ENC 1 + 2, LAYER 0 1 + 9, LAYER 1 1 + 7, LOOP 1, HALT 1 = 26.
+    EXPECT_EQ(r.counters.cycles, 26u);
+    EXPECT_EQ(r.counters.stalls.at("spike_drain"), 3u);
+    EXPECT_EQ(r.counters.busy.at("core0"), 9u + 7u);
     // The accesses do not depend on P.
     EXPECT_EQ(r.counters.weight_reads, 1u * 2 + 2u * 4);
     EXPECT_EQ(r.counters.vmem_reads, 2u + 4u);
     EXPECT_EQ(r.counters.ac, want.counters.ac);
   }
+}
+
+// Two samples (B = 2) through the P = 2 window with Pu = 1 and Pu = 2 update units: the Pu
+// units update different samples of one step in one cycle (docs/architecture.md, "Parallel
+// steps"); the FIFO (8) holds lanes × Pu = 8 spikes.
+TEST(SystemcCycles, UpdateUnitsWindowByHand) {
+  isa::Program p = spikenerf::test::hand_program(2, 2);
+  p.meta["T"] = 2;
+  p.meta["t_temp"] = 2;
+  isa::LoopSchedule ls;
+  ls.window = 2;
+  ls.batch = 2;
+  p = isa::reschedule(p, ls);
+  FixedBatch b = one_sample();
+  b.samples_per_ray = 2;
+  b.in = {num::kRateMax, num::kRateMax};
+  b.delta = {100, 100};
+  b.sample_id = {7, 8};
+  GoldenBackend gold(p);
+  const BackendResult want = gold.run_fixed(b);
+  ASSERT_EQ(want.counters.input_spikes, 4u);
+  for (uint32_t pu : {1u, 2u})
+    for (bool skip : {true, false}) {
+      SCOPED_TRACE(std::string(skip ? "idle skipping" : "cycle-stepped") + " Pu " + std::to_string(pu));
+      arch::ArchSpec a = tiny_arch();
+      a.dataflow = arch::Dataflow::TIME_BATCHED;
+      a.time_batch = {2, 2, 4, 4096, 2, pu};
+      const BackendResult r = run_sc(p, a, b, skip);
+      EXPECT_EQ(r.raw, want.raw);
+      // LAYER 0: S = 2, U = 1 row, adds = 2 (one per (row, sample, group)): the first update
+      // after 1 + S + (1 + 2 − 1) + 1 = 6 cycles. Pu = 2: steps 1 and 2 push 4 spikes each at
+      // 6 and 7 (pops 7..10, then 11..14), T = 7 + S = 9; Pu = 1: 2 spikes at 6, 7, 8, 9 (pops
+      // 7..14), T = 9 + S = 11. Either way the last spike leaves at 14 + H = 15.
+      // LAYER 1 (OUT): U = 2, adds = 4: 1 + S + (2 + 4 − 2) + 1 = 8, then n · ceil(S / Pu) − 1
+      // more update cycles and S write-backs: Pu = 2: 8 + 1 + 2 = 11; Pu = 1: 8 + 3 + 2 = 13.
+      // CLR 1, SETT 1, WIN 1, ENC 1 + 2 steps × 2 samples, LAYER 0 1 + 15, LAYER 1 1 + 11 (13),
+      // LOOP 1, HALT 1 = 38 (40).
+      EXPECT_EQ(r.counters.cycles, pu == 2 ? 38u : 40u);
+      EXPECT_EQ(r.counters.busy.at("core0"), pu == 2 ? 15u + 11u : 15u + 13u);
+      EXPECT_EQ(r.counters.ac, want.counters.ac);
+    }
 }
