@@ -111,8 +111,9 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
   const double ratio = ss.cycles_per_s / rs.cycles_per_s;
   const double cpu_ratio = ss.cycles_per_cpu_s / rs.cycles_per_cpu_s;
   const std::string what = file.empty() ? fmt::format("random seed {}", num("seed", 3)) : file;
-  fmt::print("program: {}, {} layers, {} inputs; packet {} samples (seed {}); arch {}\n", what,
-             prog.nets[0].layers.size(), prog.nets[0].consts.n_inputs, fb.n_samples(), num("seed", 3), arch.name);
+  fmt::print("program: {}, {} layers, {} inputs; packet {} samples (seed {}); arch {}; rtl model {}\n", what,
+             prog.nets[0].layers.size(), prog.nets[0].consts.n_inputs, fb.n_samples(), num("seed", 3), arch.name,
+             rtl::to_string(rtl.model()));
   fmt::print("cycles per run: rtl {} systemc {} ({})\n", rr.counters.cycles, sr.counters.cycles,
              rr.counters.cycles == sr.counters.cycles ? "equal" : "DIFFERENT");
   fmt::print("outputs bit-identical to golden: {}\n", exact ? "yes" : "NO");
@@ -127,6 +128,7 @@ BenchRegistrar reg("rtl", "Verilator RTL cycles/s vs the SystemC model on the sa
   if (!a.out_json.empty()) {
     nlohmann::json j = {{"bench", "rtl"},
                         {"arch", arch.name},
+                        {"rtl_model", rtl::to_string(rtl.model())},
                         {"samples", fb.n_samples()},
                         {"cycles_rtl", rr.counters.cycles},
                         {"cycles_systemc", sr.counters.cycles},
