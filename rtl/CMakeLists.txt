@@ -158,7 +158,12 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   set(_pgo_use ${CMAKE_CURRENT_BINARY_DIR}/pgo/use)
   set(_model_opts -w ${SPIKENERF_RTL_MODEL_CXX_FLAGS})
   if(SPIKENERF_RTL_PGO)
-    list(APPEND _model_opts "$<$<STREQUAL:$<TARGET_PROPERTY:NAME>,spikenerf_rtl>:-fprofile-use=${_pgo_use};-fprofile-partial-training;-Wno-error=coverage-mismatch>")
+    # profile.h (empty, written by the training) makes each object depend on the profile it was
+    # compiled with: a new training (another training set in rtl/pgo) recompiles the model. It is
+    # named relative to the build folder (where the compiler runs), as the training's output is,
+    # so the compiler's dependency list and the build graph name the same file.
+    file(RELATIVE_PATH _pgo_h ${CMAKE_BINARY_DIR} ${_pgo_use}/profile.h)
+    list(APPEND _model_opts "$<$<STREQUAL:$<TARGET_PROPERTY:NAME>,spikenerf_rtl>:-fprofile-use=${_pgo_use};-fprofile-partial-training;-Wno-error=coverage-mismatch;-include;${_pgo_h}>")
   endif()
   get_target_property(_rtl_srcs spikenerf_rtl SOURCES)
   foreach(_s ${_rtl_srcs})
@@ -189,10 +194,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
     target_compile_options(spikenerf_rtl_train PRIVATE -fprofile-generate=${_pgo_gen} -fprofile-update=single)
     target_link_options(spikenerf_rtl_train PRIVATE -fprofile-generate=${_pgo_gen})
     set(_stamp ${CMAKE_CURRENT_BINARY_DIR}/pgo/use.stamp)
-    add_custom_command(OUTPUT ${_stamp}
+    add_custom_command(OUTPUT ${_stamp} ${_pgo_use}/profile.h
       COMMAND ${CMAKE_COMMAND} -E rm -rf ${_pgo_gen} ${_pgo_use}
       COMMAND spikenerf_rtl_train
       COMMAND ${CMAKE_COMMAND} -DGEN=${_pgo_gen} -DUSE=${_pgo_use} -P ${CMAKE_CURRENT_SOURCE_DIR}/pgo/rename_profiles.cmake
+      COMMAND ${CMAKE_COMMAND} -E touch ${_pgo_use}/profile.h
       COMMAND ${CMAKE_COMMAND} -E touch ${_stamp}
       DEPENDS spikenerf_rtl_train ${CMAKE_CURRENT_SOURCE_DIR}/pgo/rename_profiles.cmake
       WORKING_DIRECTORY ${CMAKE_BINARY_DIR}

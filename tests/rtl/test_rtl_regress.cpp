@@ -44,10 +44,11 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
                     << "\n  rerun: tests/regress --seed " << seed;
     }
   }
-  std::printf("rtl regression: seeds %llu..%llu, %llu cases (%llu on the event model), %llu samples, %llu mismatching\n",
+  // tests/regress parses "N cases, S samples, M mismatching".
+  std::printf("rtl regression: seeds %llu..%llu, %llu cases, %llu samples, %llu mismatching, %llu on the event model\n",
               static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + count - 1),
-              static_cast<unsigned long long>(count), static_cast<unsigned long long>(on_event),
-              static_cast<unsigned long long>(samples), static_cast<unsigned long long>(failed));
+              static_cast<unsigned long long>(count), static_cast<unsigned long long>(samples),
+              static_cast<unsigned long long>(failed), static_cast<unsigned long long>(on_event));
   EXPECT_EQ(failed, 0u);
   EXPECT_EQ(on_event, count);  // programs without WIN: the event model (rtl_model_for)
 }
