@@ -58,10 +58,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   # per program, rtl_model_for): the windowed model (Vsnpu_top) has WMax spike-buffer window
   # slots and BMax entries of the lane psum/membrane files of time_batched (W·S <= BMax; a
   # spike id {slot, batch index, neuron} is 16 bits: clog2(WMax) + clog2(BMax) + clog2(MaxN)
-  # <= 16); the event model (Vsnpu_event) is built without windows (Windows=0), so programs
+  # <= 16) and PuMax neuron-update units per lane (time_batch.update_units); the event model
+  # (Vsnpu_event) is built without windows (Windows=0, PuMax=1), so programs
   # without WIN pay nothing for them.
-  set(SNPU_WIN_PARAMS WMax=8 BMax=32)
-  set(SNPU_EVENT_PARAMS Windows=0 WMax=1 BMax=1)
+  set(SNPU_WIN_PARAMS WMax=8 BMax=32 PuMax=4)
+  set(SNPU_EVENT_PARAMS Windows=0 WMax=1 BMax=1 PuMax=1)
   if(SPIKENERF_RTL_COVERAGE)
     set(_cov true)
   else()

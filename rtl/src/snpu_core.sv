@@ -14,10 +14,11 @@
 // "Dataflows") runs a second sequencer over the same macros, per chunk:
 //   TbBias (bias read, psum file clear) -> TbLoad (S cycles: one vmem row into the membrane
 //   file per cycle; the last one scans the window's union for the first spiking row and
-//   issues its first beat) -> TbRow (the row's beats, then one add per (step, sample) that
-//   spiked on it into its psum entry; the last add scans for the next row and issues its
-//   first beat) -> TbUpd (W * S cycles, step-major: membrane + bias + psum, one saturation,
-//   the compare, the spikes of that (step, sample) to the FIFO when they fit, else TbStall)
+//   issues its first beat) -> TbRow (the row's beats, then one add cycle per (sample, group of
+//   P' steps) that spiked on it, P' adders into the group's psum entries; the last add scans
+//   for the next row and issues its first beat) -> TbUpd (W * ceil(S / Pu) cycles, step-major:
+//   Pu update units on Pu samples of one step, membrane + bias + psum, one saturation, the
+//   compare, their spikes to the FIFO when they fit, else TbStall)
 //   -> TbWb (S cycles: the membrane file back to the vmem) -> the next chunk, or CsDrain/CsHop.
 module snpu_core #(
   parameter int NLanes  = 4,
@@ -31,6 +32,7 @@ module snpu_core #(
   parameter int MaxN    = 64,
   parameter int WMax    = 8,
   parameter int BMax    = 32,
+  parameter int PuMax   = 1,     // neuron-update units per lane (time_batch.update_units <= PuMax)
   parameter bit Windows = 1'b1,  // 0: the event model, without the time_batched sequencer and files
   localparam int Pw  = $clog2(MaxP),
   localparam int Nw  = $clog2(MaxN),
@@ -68,6 +70,8 @@ module snpu_core #(
   input  logic [15:0]               win_i,
   input  logic [15:0]               bs_i,
   input  logic [BMax-1:0][Pw-1:0]   bl_i,
+  input  logic [15:0]               par_i,          // time_batch.parallel_steps P (>= 1)
+  input  logic [15:0]               upd_i,          // time_batch.update_units Pu (1..PuMax)
   // The (step, sample) bits of the row being loaded (the spike buffer, one cycle after the
   // scan found it) and their signs.
   output logic                      q_en_o,
@@ -93,6 +97,7 @@ module snpu_core #(
   output logic                      busy_o,
   output logic                      last_o,         // the step's last busy cycle
   output logic                      first_chunk_add_o,  // a spike's adds, in chunk 0
+  output logic [15:0]               n_grp_o,        // time_batched: the spikes this add cycle adds
   output logic [15:0]               n_wb_o,         // neurons written back this cycle
   output logic [15:0]               n_sat_o,
   output logic [15:0]               n_fire_o,
@@ -140,7 +145,7 @@ module snpu_core #(
   logic [15:0] hi_d, hi_q;              // bits of the current weight row read (0: new row)
   logic        add_d, add_q;            // the row read last cycle is added this cycle
   logic        nega_d, nega_q;          // and its sign
-  logic [NLanes-1:0] held_d, held_q;    // fire bits of the chunk waiting for FIFO space
+  logic [PuMax*NLanes-1:0] held_d, held_q;  // fire bits of the chunk waiting for FIFO space
   logic [15:0] hk_d, hk_q;              // and its chunk
   logic [15:0] swf_d, swf_q, sbank_d, sbank_q, sfifo_d, sfifo_q, sdrain_d, sdrain_q;
   logic [15:0] fired_d, fired_q;
@@ -191,9 +196,10 @@ module snpu_core #(
   // Datapath control.
   logic              chunk_clear, add, wb;
   logic [15:0]       kd;                // chunk whose fire bits go to the FIFO
-  logic [NLanes-1:0] valid, fire, sat;
-  logic [NLanes-1:0] push_fire;
-  logic [NLanes-1:0][15:0] push_idx;
+  logic [NLanes-1:0] valid, fire, sat;  // update unit 0 (the event order's neuron)
+  logic [PuMax*NLanes-1:0] fire_all, sat_all;  // every update unit's
+  logic [PuMax*NLanes-1:0]       push_fire;  // update unit i's lanes at i * NLanes
+  logic [PuMax*NLanes-1:0][15:0] push_idx;
   logic              push, fits, fpop;
   logic [15:0]       fcount;
   logic              last_chunk;
@@ -209,9 +215,10 @@ module snpu_core #(
   logic              wb_cycle;          // CsWb's write cycle
   logic              tb_clr, tb_ld, tb_add, tb_upd, tb_wb;  // time_batched datapath
   logic [Bw-1:0]     tb_u;              // psum entry of the add
-  logic              tb_neg;
+  logic [BMax-1:0]   tb_grp;            // the entries of this add: one (sample, group)
   logic [BMax-1:0]   cur_pend, cur_neg;
-  logic [Bw-1:0]     upd_u;             // psum entry of the update: k * S + s
+  logic [15:0]       upd_u;             // psum entry of update unit 0: k * S + s
+  logic [PuMax-1:0]  uact;              // update units working this cycle (samples s + i < S)
   logic [Pw-1:0]     tb_p;              // the sample of the load / write-back
   logic              drain_more;        // spikes left in the FIFO after this cycle's push
 
@@ -236,7 +243,15 @@ module snpu_core #(
   assign baddr = BAw'(bbase_i + 32'(k_q));
   assign tb_p  = bl_i[tr_q.s[Bw-1:0]];
   assign vaddr = VAw'(vbase_i + (tb ? 32'(tb_p) : 32'(p_i)) * 32'(chunks0_i) + 32'(k_q));
-  assign upd_u = Bw'(32'(tr_q.uk) * 32'(bs_i) + 32'(tr_q.us));
+  assign upd_u = 16'(32'(tr_q.uk) * 32'(bs_i) + 32'(tr_q.us));
+  logic [15:0] n_uact;  // how many
+  always_comb begin
+    n_uact = '0;
+    for (int i = 0; i < PuMax; i++) begin
+      uact[i] = tb_upd && 32'(i) < 32'(upd_i) && 32'(tr_q.us) + 32'(i) < 32'(bs_i);
+      n_uact  = n_uact + 16'(uact[i]);
+    end
+  end
   assign drain_more = fcount != 16'(fpop) || push_fire != '0;
   assign last_chunk = (32'(k_q) + 32'd1) * 32'(lanes_i) >= 32'(m_i);
 
@@ -256,9 +271,11 @@ module snpu_core #(
     first = 16'(32'(base_i) + 32'(kd) * 32'(lanes_i));
     push_idx = '0;
     if (push_fire != '0) begin
-      for (int n = 0; n < NLanes; n++) begin
-        push_idx[n] = first + 16'(n);
-        if (tb) push_idx[n] = 16'({Kw'(tr_q.uk), Bw'(tr_q.us), Nw'(first + 16'(n))});
+      for (int i = 0; i < PuMax; i++) begin
+        for (int n = 0; n < NLanes; n++) begin
+          push_idx[i*NLanes + n] = first + 16'(n);
+          if (tb) push_idx[i*NLanes + n] = 16'({Kw'(tr_q.uk), Bw'(32'(tr_q.us) + 32'(i)), Nw'(first + 16'(n))});
+        end
       end
     end
   end
@@ -267,7 +284,8 @@ module snpu_core #(
   // while stalled (kept apart from the sequencer so the FIFO's admission is not a loop).
   always_comb begin
     push_fire = '0;
-    if ((wb_cycle || st_q == TbUpd) && !is_out_i) push_fire = fire;
+    if (wb_cycle && !is_out_i) push_fire[NLanes-1:0] = fire;
+    if (st_q == TbUpd && !is_out_i) push_fire = fire_all;
     if (st_q == CsStall || (Windows && st_q == TbStall)) push_fire = held_q;
   end
 
@@ -355,7 +373,8 @@ module snpu_core #(
           if (st_q == CsWb) begin
             beat_d  = '0;
             wb      = 1'b1;
-            held_d  = is_out_i ? '0 : fire;
+            held_d  = '0;
+            if (!is_out_i) held_d[NLanes-1:0] = fire;
             hk_d    = k_q;
           end else begin
             kd        = hk_q;
@@ -428,12 +447,12 @@ module snpu_core #(
       end
 
       TbUpd, TbStall: begin
-        if (st_q == TbUpd) held_d = is_out_i ? '0 : fire;
+        if (st_q == TbUpd) held_d = is_out_i ? '0 : fire_all;
         if (fits) begin
           push    = 1'b1;
           fired_n = fired_q + 16'($countones(push_fire));
-          if (tr_q.us + 16'd1 < bs_i) begin
-            tr_d.us = tr_q.us + 16'd1;
+          if (32'(tr_q.us) + 32'(upd_i) < 32'(bs_i)) begin  // the next Pu samples of this step
+            tr_d.us = tr_q.us + upd_i;
             st_n = TbUpd;
           end else if (tr_q.uk + 16'd1 < win_i) begin
             tr_d.us = '0;
@@ -467,6 +486,7 @@ module snpu_core #(
   // The time_batched datapath of this cycle, from the registers only (the sequencer above and
   // the spike buffer read it): which macro access, which psum entry, whether the scanner runs.
   logic [BMax-1:0] tb_left;  // the row's adds after this one
+  logic [31:0]     tg_k, tg_s, tg_g, tg_p, tg_e;  // the add's first (step, sample), its group's first step, P', an entry
   always_comb begin
     tb_clr   = Windows && st_q == TbBias;
     tb_ld    = Windows && st_q == TbLoad;
@@ -476,12 +496,28 @@ module snpu_core #(
     cur_pend = fresh_q ? q_mask_i : tr_q.pend;
     cur_neg  = fresh_q ? q_neg_i : tr_q.pneg;
     tb_u     = '0;
-    tb_neg   = 1'b0;
+    tb_grp   = '0;
+    {tg_k, tg_s, tg_g, tg_p, tg_e} = '0;
     tb_left  = cur_pend;
     if (tb_add) begin
-      tb_u    = Bw'(snpu_pkg::ffs64(64'(cur_pend)));
-      tb_neg  = cur_neg[tb_u];
-      tb_left = cur_pend & ~(BMax'(1) << tb_u);
+      // The first pending entry u = k * S + s names the (sample s, group k / P') whose pending
+      // steps this cycle's P' adders take (P' = min(P, window); entry k * S + s is in bank
+      // k mod P', so the group's entries are in distinct banks).
+      tb_u = Bw'(snpu_pkg::ffs64(64'(cur_pend)));
+      tg_p = 32'(par_i) < 32'(win_i) ? 32'(par_i) : 32'(win_i);
+      if (tg_p == 32'd0) tg_p = 32'd1;
+      tg_k = '0;
+      for (int k = 1; k < WMax; k++)
+        if (32'(tb_u) >= 32'(k) * 32'(bs_i)) tg_k = 32'(k);
+      tg_s = 32'(tb_u) - tg_k * 32'(bs_i);
+      tg_g = '0;
+      for (int g = 1; g < WMax; g++)
+        if (tg_k >= 32'(g) * tg_p) tg_g = 32'(g) * tg_p;
+      for (int j = 0; j < WMax; j++) begin
+        tg_e = (tg_g + 32'(j)) * 32'(bs_i) + tg_s;
+        if (32'(j) < tg_p && tg_g + 32'(j) < 32'(win_i) && tg_e < 32'(BMax)) tb_grp[tg_e[Bw-1:0]] = cur_pend[tg_e[Bw-1:0]];
+      end
+      tb_left = cur_pend & ~tb_grp;
     end
     // The last load, or a row's last add: the next row's first beat goes under it.
     tb_scan = (tb_ld && tr_q.s + 16'd1 >= bs_i) || (tb_add && tb_left == '0);
@@ -563,19 +599,23 @@ module snpu_core #(
   assign st_drain_o = sdrain_n;
   assign fired_o    = fired_n;
   assign n_wb_o     = wb ? 16'($countones(valid)) : 16'd0;
-  assign n_sat_o    = (wb || tb_upd) ? 16'($countones(sat)) : 16'd0;
-  assign n_fire_o   = ((wb || tb_upd) && !is_out_i) ? 16'($countones(fire)) : 16'd0;
+  assign n_sat_o    = wb ? 16'($countones(sat)) : tb_upd ? 16'($countones(sat_all)) : 16'd0;
+  assign n_fire_o   = is_out_i ? 16'd0 : wb ? 16'($countones(fire)) : tb_upd ? 16'($countones(fire_all)) : 16'd0;
   assign n_ld_o     = tb_ld ? 16'($countones(valid)) : 16'd0;
   assign n_tbwb_o   = tb_wb ? 16'($countones(valid)) : 16'd0;
   assign n_breg_o   = tb_clr ? 16'($countones(valid)) : 16'd0;
   assign n_wrow_o   = (tb_scan && sc_found) ? 16'($countones(valid)) : 16'd0;
-  assign n_add_o    = tb_add ? 16'($countones(valid)) : 16'd0;
-  assign n_upd_o    = tb_upd ? 16'($countones(valid)) : 16'd0;
+  logic [15:0] n_valid, n_grp;
+  assign n_valid    = 16'($countones(valid));
+  assign n_grp      = 16'($countones(tb_grp));
+  assign n_grp_o    = n_grp;
+  assign n_add_o    = tb_add ? 16'(32'(n_valid) * 32'(n_grp)) : 16'd0;
+  assign n_upd_o    = tb_upd ? 16'(32'(n_valid) * 32'(n_uact)) : 16'd0;
   assign q_en_o     = Windows && fresh_q;
   assign q_seg_o    = seg_q;
   assign q_idx_o    = tr_q.qi;
 
-  snpu_spike_fifo #(.MaxD (MaxD), .NLanes (NLanes)) u_fifo (
+  snpu_spike_fifo #(.MaxD (MaxD), .NLanes (PuMax * NLanes)) u_fifo (
     .clk_i       (clk_i),
     .rst_ni      (rst_ni),
     .depth_i     (depth_i),
@@ -677,71 +717,75 @@ module snpu_core #(
     .xrdata_o (xdata)
   );
 
-  // time_batched lane state (docs/architecture.md, "Dataflows"), as two register-file macros
-  // whose row holds a word per lane: the membrane file (BMax entries: sample s of the batch)
-  // and the psum file (BMax entries: (step, sample) k * S + s, flash-cleared per chunk); the
-  // bias stays in the bias macro's output register and the weight row in the weight macro's.
-  logic [NLanes*48-1:0] m_row;          // the membrane file's row read this cycle
-  logic [NLanes*32-1:0] p_row, p_new;   // the psum file's row, and the add's result
+  // time_batched lane state (docs/architecture.md, "Dataflows" and "Parallel steps"), two
+  // register files whose row holds a word per lane: the membrane file (BMax entries: sample s
+  // of the batch; Pu update units read and write Pu entries of it per cycle) and the psum file
+  // (BMax entries: (step, sample) k * S + s, flash-cleared per chunk through its valid bits;
+  // banked by k mod P', so an add cycle's P' entries, one (sample, group), are written by P'
+  // adders in P' banks, and an update cycle's Pu entries, Pu samples of one step, are read).
+  // The bias stays in the bias macro's output register and the weight row in the weight macro's.
+  logic [NLanes*48-1:0] m_row;                   // the membrane file's row of the write-back
+  logic [PuMax-1:0][NLanes*48-1:0] m_rd, vn_rd;  // update unit i: its membranes, its results
+  logic [PuMax-1:0][NLanes*32-1:0] p_rd;         // and its psums
 
   if (Windows) begin : g_files
-    logic [47:0]          m_xr_unused;
-    logic [31:0]          p_xr_unused;
+    logic [NLanes*48-1:0] mf_q [BMax];
+    logic [NLanes*32-1:0] pf_q [BMax];
+    logic [BMax-1:0]      pv_q;
 
-    snpu_sram #(.Width(48), .Depth(BMax), .NLanes(NLanes), .Clearable(1'b0), .NXRd(0)) u_mfile (
-      .clk_i    (clk_i),
-      .rst_ni   (rst_ni),
-      .clr_i    (1'b0),
-      .we_i     (tb_ld || tb_upd),
-      .waddr_i  (Bw'(tb_ld ? tr_q.s : tr_q.us)),
-      .wmask_i  (valid),
-      .wdata_i  (tb_ld ? v_row : v_new),
-      .rd_en_i  (tb_upd || tb_wb),
-      .rmask_i  ({NLanes{1'b1}}),
-      .raddr_i  (Bw'(tb_upd ? tr_q.us : tr_q.s)),
-      .rdata_o  (m_row),
-      .xraddr_i (Bw'(0)),
-      .xlane_i  (6'd0),
-      .xrdata_o (m_xr_unused)
-    );
-
-    snpu_sram #(.Width(32), .Depth(BMax), .NLanes(NLanes), .Clearable(1'b1), .NXRd(0)) u_pfile (
-      .clk_i    (clk_i),
-      .rst_ni   (rst_ni),
-      .clr_i    (tb_clr),
-      .we_i     (tb_add),
-      .waddr_i  (tb_u),
-      .wmask_i  (valid),
-      .wdata_i  (p_new),
-      .rd_en_i  (tb_add || tb_upd),
-      .rmask_i  ({NLanes{1'b1}}),
-      .raddr_i  (tb_add ? tb_u : upd_u),
-      .rdata_o  (p_row),
-      .xraddr_i (Bw'(0)),
-      .xlane_i  (6'd0),
-      .xrdata_o (p_xr_unused)
-    );
-  end else begin : g_no_files  // the event model: no lane files
-    logic unused_files;
-    assign unused_files = ^{tb_u, upd_u, tb_p, p_new, bl_i, q_mask_i, q_neg_i, bs_i, win_i};
-    assign m_row = '0;
-    assign p_row = '0;
-  end
-
-  // The time_batched add: psum[u] +/- the lane's weight (no multiplier, as the AC lane),
-  // formed only in an add cycle.
-  always_comb begin
-    p_new = '0;
-    if (tb_add) begin
-      for (int n = 0; n < NLanes; n++) begin
-        p_new[n*32 +: 32] = tb_neg ? p_row[n*32 +: 32] - 32'($signed(w_row[n*16 +: 16]))
-                                   : p_row[n*32 +: 32] + 32'($signed(w_row[n*16 +: 16]));
+    for (genvar u = 0; u < BMax; u++) begin : g_entry
+      logic                 m_we;
+      logic [NLanes*48-1:0] m_wd;
+      logic [NLanes*32-1:0] p_wd;
+      always_comb begin
+        m_we = tb_ld && 32'(tr_q.s) == u;
+        m_wd = v_row;
+        for (int i = 0; i < PuMax; i++) begin
+          if (uact[i] && 32'(tr_q.us) + 32'(i) == u) begin
+            m_we = 1'b1;
+            m_wd = vn_rd[i];
+          end
+        end
+        for (int n = 0; n < NLanes; n++) begin
+          logic [31:0] old;
+          old = pv_q[u] ? pf_q[u][n*32 +: 32] : 32'd0;
+          p_wd[n*32 +: 32] = cur_neg[u] ? old - 32'($signed(w_row[n*16 +: 16]))
+                                        : old + 32'($signed(w_row[n*16 +: 16]));
+        end
+      end
+      always_ff @(posedge clk_i) begin
+        if (m_we) mf_q[u] <= m_wd;
+        if (tb_grp[u]) pf_q[u] <= p_wd;
       end
     end
+
+    always_ff @(posedge clk_i or negedge rst_ni) begin
+      if (!rst_ni) pv_q <= '0;
+      else if (tb_clr) pv_q <= '0;
+      else pv_q <= pv_q | tb_grp;
+    end
+
+    always_comb begin
+      m_row = tb_wb ? mf_q[tr_q.s[Bw-1:0]] : '0;
+      for (int i = 0; i < PuMax; i++) begin
+        logic [Bw-1:0] pe, me;
+        pe = Bw'(32'(upd_u) + 32'(i));
+        me = Bw'(32'(tr_q.us) + 32'(i));
+        m_rd[i] = uact[i] ? mf_q[me] : '0;
+        p_rd[i] = (uact[i] && pv_q[pe]) ? pf_q[pe] : '0;
+      end
+    end
+  end else begin : g_no_files  // the event model: no lane files
+    logic unused_files;
+    assign unused_files = ^{tb_u, upd_u, tb_p, tb_grp, cur_neg, bl_i, q_mask_i, q_neg_i, bs_i, win_i, par_i, upd_i,
+                            uact, vn_rd};
+    assign m_row = '0;
+    assign m_rd  = '0;
+    assign p_rd  = '0;
   end
 
   // The lanes: an AC lane and the neuron update (evaluated only in the write-back, or in a
-  // time_batched update from the lane files).
+  // time_batched update from the lane files: update unit 0 here, units 1 .. PuMax-1 below).
   for (genvar n = 0; n < NLanes; n++) begin : g_lane
     logic signed [31:0] psum;
     logic               lfire, lsat;
@@ -757,13 +801,13 @@ module snpu_core #(
     );
 
     snpu_neuron u_neuron (
-      .en_i        (wb || tb_upd),
+      .en_i        (wb || uact[0]),
       .is_out_i    (is_out_i),
       .vmem_bits_i (vmem_bits_i),
       .thr_exp_i   (thr_exp_i),
-      .state_i     (tb_upd ? m_row[n*48 +: 48] : v_use[n*48 +: 48]),
+      .state_i     (tb_upd ? m_rd[0][n*48 +: 48] : v_use[n*48 +: 48]),
       .bias_i      (b_row[n*32 +: 32]),
-      .psum_i      (tb_upd ? p_row[n*32 +: 32] : psum),
+      .psum_i      (tb_upd ? p_rd[0][n*32 +: 32] : psum),
       .state_o     (v_new[n*48 +: 48]),
       .fire_o      (lfire),
       .sat_o       (lsat)
@@ -771,6 +815,29 @@ module snpu_core #(
 
     assign fire[n] = lfire && valid[n];
     assign sat[n]  = lsat && valid[n];
+  end
+  assign vn_rd[0] = v_new;
+  assign fire_all[NLanes-1:0] = fire;
+  assign sat_all[NLanes-1:0]  = sat;
+
+  for (genvar i = 1; i < PuMax; i++) begin : g_unit
+    for (genvar n = 0; n < NLanes; n++) begin : g_ulane
+      logic lfire, lsat;
+      snpu_neuron u_neuron (
+        .en_i        (uact[i]),
+        .is_out_i    (is_out_i),
+        .vmem_bits_i (vmem_bits_i),
+        .thr_exp_i   (thr_exp_i),
+        .state_i     (m_rd[i][n*48 +: 48]),
+        .bias_i      (b_row[n*32 +: 32]),
+        .psum_i      (p_rd[i][n*32 +: 32]),
+        .state_o     (vn_rd[i][n*48 +: 48]),
+        .fire_o      (lfire),
+        .sat_o       (lsat)
+      );
+      assign fire_all[i*NLanes + n] = lfire && valid[n] && uact[i];
+      assign sat_all[i*NLanes + n]  = lsat && valid[n] && uact[i];
+    end
   end
 
 endmodule

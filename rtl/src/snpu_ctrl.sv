@@ -91,6 +91,8 @@ module snpu_ctrl #(
   output logic [3:0]                        rt_hop_regs_o,
   output logic [6:0]                        rt_cores_o,
   output logic [15:0]                       core_depth_o,
+  output logic [15:0]                       core_par_o,        // P, Pu (windowed model only)
+  output logic [15:0]                       core_upd_o,
   output logic [2:0]                        core_n_src_o,
   output logic [3:0][15:0]                  core_src_begin_o,
   output logic [3:0][15:0]                  core_src_n_o,
@@ -98,6 +100,7 @@ module snpu_ctrl #(
   input  logic [NCores-1:0]                 core_busy_i,
   input  logic [NCores-1:0]                 core_last_i,
   input  logic [NCores-1:0]                 core_add0_i,
+  input  logic [15:0]                       core_grp0_i,      // core 0's spikes of a time_batched add
   input  logic [NCores-1:0][15:0]           core_n_wb_i,
   input  logic [NCores-1:0][15:0]           core_n_ld_i,      // time_batched: membrane loads,
   input  logic [NCores-1:0][15:0]           core_n_tbwb_i,    // write-backs, bias reads,
@@ -273,6 +276,8 @@ module snpu_ctrl #(
   assign rt_hop_regs_o     = cfg_q[CfgHopRegs][3:0];
   assign rt_cores_o        = cores;
   assign core_depth_o     = depth;
+  assign core_par_o       = Windows ? cfg_q[CfgPar][15:0] : 16'd1;
+  assign core_upd_o       = Windows ? cfg_q[CfgUpd][15:0] : 16'd1;
   assign core_n_src_o     = 3'(ld(lay_sel, LdNsrc));
 
   always_comb begin
@@ -591,9 +596,9 @@ module snpu_ctrl #(
         cnt_inc[CntSpikes]  = 64'(sum_fire);
         lspk_inc = 64'(sum_fire);
         if (core_add0_i[0]) begin
-          cnt_inc[CntAc]     = 64'(l_nout);
+          cnt_inc[CntAc]     = tb_on ? 64'(l_nout) * 64'(core_grp0_i) : 64'(l_nout);
           cnt_inc[CntWReads] = tb_on ? 64'd0 : 64'(l_nout);
-          lac_inc = 64'(l_nout);
+          lac_inc = cnt_inc[CntAc];
         end
         if (tb_on) begin  // time_batched: a weight row once per (row, window, batch)
           cnt_inc[CntWReads]    = 64'(sum_wrow);

@@ -69,7 +69,9 @@ package snpu_pkg;
   localparam int CfgWWidth  = 15;  // weight_sram.width_bits: one bank's word
   localparam int CfgWBanks  = 16;  // weight_sram.banks
   localparam int CfgHopRegs = 17;  // router.hop_cycles: link registers per hop
-  localparam int CfgNum     = 18;
+  localparam int CfgPar     = 18;  // time_batch.parallel_steps P: adders per lane (windowed model)
+  localparam int CfgUpd     = 19;  // time_batch.update_units Pu: neuron-update units per lane
+  localparam int CfgNum     = 20;
 
   // Performance counters, in the order of sim::Counters where they exist; stalls and busy
   // cycles use the keys of docs/architecture.md (v1.1).

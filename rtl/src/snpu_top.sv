@@ -22,6 +22,7 @@ module snpu_top #(
   parameter int VDepth  = 16384,
   parameter int WMax    = 8,
   parameter int BMax    = 32,
+  parameter int PuMax   = 1,   // neuron-update units per lane (time_batch.update_units)
   // 1: windows and the time_batched loop order (the windowed model); 0: the event model, built
   // without them (WMax = BMax = 1) for programs without WIN (rtl/CMakeLists.txt).
   parameter bit Windows = 1'b1
@@ -84,7 +85,7 @@ module snpu_top #(
   logic                     core_clr, core_start, core_is_out;
   logic [NCores-1:0][15:0]  core_base, core_m;
   logic [6:0]               core_lanes;
-  logic [15:0]              core_chunks0, core_p, core_depth;
+  logic [15:0]              core_chunks0, core_p, core_depth, core_par, core_upd;
   logic [31:0]              core_wbase, core_bbase, core_vbase;
   logic [5:0]               core_vmem_bits, core_thr_exp;
   logic [5:0]               core_wbits;
@@ -96,6 +97,11 @@ module snpu_top #(
   logic [2:0]               core_n_src;
   logic [3:0][15:0]         core_src_begin, core_src_n, core_src_row;
   logic [NCores-1:0]        core_busy, core_last, core_add0, core_pop, core_scan;
+  logic [NCores-1:0][15:0]  core_grp;  // the ACs count core 0's (every core adds the same spikes)
+  if (NCores > 1) begin : g_grp_unused
+    logic unused_grp;
+    assign unused_grp = ^core_grp[NCores-1:1];
+  end
   logic [NCores-1:0][15:0]  core_n_wb, core_n_sat, core_n_fire, core_st_wf, core_st_bank;
   logic [NCores-1:0][15:0]  core_n_ld, core_n_tbwb, core_n_breg, core_n_wrow, core_n_add, core_n_upd;
   logic [NCores-1:0][15:0]  core_st_fifo, core_st_drain, core_fired, core_head;
@@ -165,6 +171,8 @@ module snpu_top #(
     .rt_hop_regs_o    (rt_hop_regs),
     .rt_cores_o       (rt_cores),
     .core_depth_o     (core_depth),
+    .core_par_o       (core_par),
+    .core_upd_o       (core_upd),
     .core_n_src_o     (core_n_src),
     .core_src_begin_o (core_src_begin),
     .core_src_n_o     (core_src_n),
@@ -172,6 +180,7 @@ module snpu_top #(
     .core_busy_i      (core_busy),
     .core_last_i      (core_last),
     .core_add0_i      (core_add0),
+    .core_grp0_i      (core_grp[0]),
     .core_n_wb_i      (core_n_wb),
     .core_n_ld_i      (core_n_ld),
     .core_n_tbwb_i    (core_n_tbwb),
@@ -293,7 +302,7 @@ module snpu_top #(
     snpu_core #(
       .NLanes (NLanes), .MaxD (MaxD), .Sw (Sw), .NEts (NEts), .WDepth (WDepth),
       .BDepth (BDepth), .VDepth (VDepth), .MaxP (MaxP), .MaxN (MaxN), .WMax (WMax), .BMax (BMax),
-      .Windows (Windows)
+      .PuMax (PuMax), .Windows (Windows)
     ) u_core (
       .clk_i             (clk_i),
       .rst_ni            (rst_ni),
@@ -319,6 +328,8 @@ module snpu_top #(
       .win_i             (win),
       .bs_i              (bs),
       .bl_i              (bl),
+      .par_i             (core_par),
+      .upd_i             (core_upd),
       .q_en_o            (q_en[c]),
       .q_seg_o           (q_seg[c]),
       .q_idx_o           (q_idx[c]),
@@ -340,6 +351,7 @@ module snpu_top #(
       .busy_o            (core_busy[c]),
       .last_o            (core_last[c]),
       .first_chunk_add_o (core_add0[c]),
+      .n_grp_o           (core_grp[c]),
       .n_wb_o            (core_n_wb[c]),
       .n_sat_o           (core_n_sat[c]),
       .n_fire_o          (core_n_fire[c]),

@@ -35,7 +35,7 @@ enum : uint32_t {
 enum : uint32_t {
   CfgSeed = 0, CfgCoding = 1, CfgTau = 2, CfgNin = 3, CfgVbits = 4, CfgRays = 5, CfgSpr = 6, CfgCores = 7,
   CfgLanes = 8, CfgEncLanes = 9, CfgWBits = 10, CfgVPorts = 11, CfgDepth = 12, CfgTopo = 13, CfgEtsLanes = 14,
-  CfgWWidth = 15, CfgWBanks = 16, CfgHopRegs = 17
+  CfgWWidth = 15, CfgWBanks = 16, CfgHopRegs = 17, CfgPar = 18, CfgUpd = 19
 };
 enum : uint32_t {
   CntCycles = 0, CntSteps, CntInSpikes, CntSpikes, CntAc, CntBias, CntSat, CntEtsStop, CntEtsCont, CntWReads,
@@ -109,6 +109,7 @@ struct LayerLayout {
 // the cycles follow from the structure the straps select.
 struct ArchRegs {
   uint32_t cores, lanes, enc, ets, depth;
+  uint32_t par, upd;  // time_batch.parallel_steps, update_units (1 unless the dataflow is time_batched)
   uint32_t wbits, wwidth, wbanks, vports, topo, hop_regs;
 };
 
@@ -119,6 +120,9 @@ ArchRegs arch_regs(const arch::ArchSpec& a) {
   r.enc = a.encoder.lanes;
   r.ets = a.ets.lanes;
   r.depth = a.spike_fifo.depth;
+  const bool tb = a.dataflow == arch::Dataflow::TIME_BATCHED;
+  r.par = tb ? a.time_batch.parallel_steps : 1;
+  r.upd = tb ? a.time_batch.update_units : 1;
   r.wbits = a.weight_bits;
   r.wwidth = a.weight_sram.width_bits;
   r.wbanks = a.weight_sram.banks;
@@ -143,7 +147,8 @@ RtlLimits rtl_limits(RtlModel m) {
   using namespace params;
   const bool ev = m == RtlModel::EVENT;
   return {kArch,  kNCores, kNLanes,  kELanes, kNEts,   kMaxD,   kMaxLinks, kMaxP,                   kMaxL,
-          kMaxIn, kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage, ev ? kEventWMax : kWMax, ev ? kEventBMax : kBMax};
+          kMaxIn, kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage, ev ? kEventWMax : kWMax, ev ? kEventBMax : kBMax,
+          ev ? kEventPuMax : kPuMax};
 }
 
 struct RtlBackend::Impl {
@@ -213,15 +218,12 @@ struct RtlBackend::Impl {
              arch.name, what, v, max, L.arch);
     };
     if (arch.kind != arch::Kind::SNN) fail("rtl: arch {}: kind must be snn, not ann", arch.name);
-    // docs/architecture.md, "Parallel steps": the RTL has one adder and one update unit per lane.
-    if (arch.time_batch.parallel_steps > 1)
-      fail("rtl: arch {}: time_batch.parallel_steps = {}: the RTL has one adder and one update unit per lane "
-           "(parallel steps run on systemc only)",
-           arch.name, arch.time_batch.parallel_steps);
-    if (arch.time_batch.update_units > 1)
-      fail("rtl: arch {}: time_batch.update_units = {}: the RTL has one update unit per lane "
-           "(update units run on systemc only)",
-           arch.name, arch.time_batch.update_units);
+    // docs/architecture.md, "Parallel steps": P adders per lane (any P: a group is at most a
+    // window), Pu <= PuMax neuron-update units per lane (the event model has one).
+    // (A program without WIN runs no time_batched step: the event model ignores both.)
+    if (model == RtlModel::WINDOWED && regs.upd > static_cast<uint64_t>(L.max_update_units))
+      fail("rtl: arch {}: time_batch.update_units = {} exceeds the windowed verilated model's {} update units per lane",
+           arch.name, regs.upd, L.max_update_units);
     need("cores", regs.cores, static_cast<uint64_t>(L.cores));
     need("lanes_per_core", regs.lanes, static_cast<uint64_t>(L.lanes));
     need("encoder.lanes", regs.enc, static_cast<uint64_t>(L.enc_lanes));
@@ -343,7 +345,8 @@ struct RtlBackend::Impl {
         {CfgWBits, regs.wbits},  {CfgVPorts, regs.vports},
         {CfgDepth, regs.depth},  {CfgTopo, regs.topo},
         {CfgEtsLanes, regs.ets}, {CfgWWidth, regs.wwidth},
-        {CfgWBanks, regs.wbanks}, {CfgHopRegs, regs.hop_regs}};
+        {CfgWBanks, regs.wbanks}, {CfgHopRegs, regs.hop_regs},
+        {CfgPar, regs.par},      {CfgUpd, regs.upd}};
     for (const auto& [a, v] : cfg) write(SpCfg, a, v);
     loaded_net = k;
   }

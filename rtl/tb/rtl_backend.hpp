@@ -41,6 +41,7 @@ struct RtlLimits {
   bool coverage;
   int max_window;  // spike-buffer slots: the largest WIN window
   int max_batch;   // entries of the lane psum and membrane files: W · min(B, packet) and S bound
+  int max_update_units;  // neuron-update units per lane: time_batch.update_units
 
 };
 RtlLimits rtl_limits(RtlModel m = RtlModel::WINDOWED);

@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <random>
 
 namespace spikenerf::test {
@@ -156,6 +157,7 @@ CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool e
   po.max_width = 40;
   po.max_T = 10;
   isa::Program prog = isa::random_program(seed, po);
+  uint32_t window = 1, batch = 1;
   if (windowed) {
     std::mt19937_64 gs(seed * 0x2545F4914F6CDD1Dull);
     isa::LoopSchedule s = isa::random_schedule(gs, prog, 5, 4);
@@ -174,10 +176,29 @@ CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool e
       res.time_batched |= t;
       orders += t ? 't' : 'e';
     }
+    window = s.window, batch = s.batch;
     res.windowed = fmt::format("W={} B={} orders={}", s.window, s.batch, orders);
     prog = isa::reschedule(prog, s);
   }
-  const arch::ArchSpec a = random_arch(seed);
+  arch::ArchSpec a = random_arch(seed);
+  if (windowed && !event_only) {
+    // Parallel steps (docs/architecture.md, "Parallel steps"): two thirds of the cases draw P in
+    // 2..W and Pu in 1..min(B, the windowed model's units, FIFO ring / lanes), from their own
+    // generator (the cases of P = 1 are those of before).
+    std::mt19937_64 gp(seed);
+    const rtl::RtlLimits L = rtl::rtl_limits(rtl::RtlModel::WINDOWED);
+    const uint32_t pu_max = std::min({batch, static_cast<uint32_t>(L.max_update_units),
+                                      static_cast<uint32_t>(L.fifo_ring) / a.lanes_per_core});
+    const uint32_t par = window > 1 && gp() % 3 ? 2 + static_cast<uint32_t>(gp() % (window - 1)) : 1;
+    const uint32_t upd = par > 1 && pu_max > 1 ? 1 + static_cast<uint32_t>(gp() % pu_max) : 1;
+    if (par > 1) {
+      a.dataflow = arch::Dataflow::TIME_BATCHED;
+      a.time_batch = {window, batch, window * batch, uint64_t{1} << 20, par, upd};
+      a.spike_fifo.depth = std::max(a.spike_fifo.depth, a.lanes_per_core * upd);
+      res.parallel_steps = par, res.update_units = upd;
+      res.windowed += fmt::format(" P={} Pu={}", par, upd);
+    }
+  }
   res.arch = summary(a);
   const int net = static_cast<int>(g() % prog.nets.size());
   const int rays = 1 + static_cast<int>(g() % 4);

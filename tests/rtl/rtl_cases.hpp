@@ -25,6 +25,7 @@ struct CaseResult {
   rtl::RtlModel rtl_model = rtl::RtlModel::WINDOWED;  // the verilated model the case ran on
   std::string windowed;          // run_windowed_case: "W=.. B=.. orders=.."
   bool time_batched = false;     // the schedule has a time_batched layer
+  uint32_t parallel_steps = 1, update_units = 1;  // the arch's P and Pu (time_batched dataflow when > 1)
   std::vector<std::string> mismatches;  // empty: bit-identical to golden, cycles as systemc
 };
 

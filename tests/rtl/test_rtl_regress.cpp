@@ -57,17 +57,21 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
 // rescheduled with random windows W, batches B and per-layer loop orders (the schedules of
 // SystemcProperty.TimeBatchedBitIdenticalToGoldenBothModes). rtl = golden in outputs and
 // counters (the per-packet reuse counts when the batch is one packet), rtl = systemc in every
-// counter, cycles, stalls and busy cycles. `event_only`: every layer in the event order.
+// counter, cycles, stalls and busy cycles. `event_only`: every layer in the event order;
+// otherwise two thirds of the cases also draw parallel steps P and update units Pu
+// (docs/architecture.md, "Parallel steps"; run_scheduled).
 // RTL_REGRESS_WINDOWED=N runs N cases instead (tests/regress's seeds are event programs).
 void windowed_regression(bool event_only, uint64_t want) {
   want = env_u64("RTL_REGRESS_WINDOWED", want);
-  uint64_t cases = 0, failed = 0, tb = 0, on_windowed = 0, seed = 1;
+  uint64_t cases = 0, failed = 0, tb = 0, on_windowed = 0, parallel = 0, units = 0, seed = 1;
   for (; cases < want; ++seed) {
     const CaseResult r = run_windowed_case(seed, event_only);
     if (r.samples == 0) continue;  // skipped
     ++cases;
     tb += r.time_batched;
     on_windowed += r.rtl_model == rtl::RtlModel::WINDOWED;
+    parallel += r.parallel_steps > 1;
+    units += r.update_units > 1;
     if (!r.mismatches.empty()) {
       ++failed;
       std::string all;
@@ -77,14 +81,17 @@ void windowed_regression(bool event_only, uint64_t want) {
     }
   }
   std::printf("windowed rtl regression: %llu cases (seeds 1..%llu, %llu on the windowed model), %llu with "
-              "time_batched layers, %llu mismatching\n",
+              "time_batched layers, %llu with parallel steps (%llu with update units), %llu mismatching\n",
               static_cast<unsigned long long>(cases), static_cast<unsigned long long>(seed - 1),
               static_cast<unsigned long long>(on_windowed), static_cast<unsigned long long>(tb),
+              static_cast<unsigned long long>(parallel), static_cast<unsigned long long>(units),
               static_cast<unsigned long long>(failed));
   EXPECT_EQ(failed, 0u);
   EXPECT_EQ(on_windowed, cases);  // every program with WIN: the windowed model
   if (!event_only) {
     EXPECT_GE(tb, want / 2);
+    EXPECT_GE(parallel, want / 3);  // P > 1 (docs/architecture.md, "Parallel steps")
+    EXPECT_GE(units, want / 8);     // Pu > 1
   }
 }
 

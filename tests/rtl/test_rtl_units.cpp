@@ -343,6 +343,40 @@ TEST(RtlMachine, TimeBatchedWindowByHand) {
   EXPECT_EQ(got.counters.reuse.at("weight_reg_reads"), 2u * 2 + 4u * 4);  // every add reads the row
 }
 
+// docs/architecture.md, "Parallel steps": the hand counts of SystemcCycles.ParallelStepsWindowByHand
+// and UpdateUnitsWindowByHand on the RTL. The window with P = 2: LAYER 0's row adds both steps
+// in one cycle (T = 6, the last spike leaves at 9), LAYER 1's two rows one cycle each (7): 26
+// cycles. Two samples with P = 2 and Pu = 1 / 2 (the FIFO, 8, holds lanes x Pu spikes): LAYER 0
+// 15, LAYER 1 13 / 11 (n · ceil(S / Pu) update cycles): 40 / 38 cycles.
+TEST(RtlMachine, ParallelStepsAndUpdateUnitsWindowByHand) {
+  arch::ArchSpec a = test::tiny_arch();
+  a.dataflow = arch::Dataflow::TIME_BATCHED;
+  a.time_batch = {2, 1, 2, 4096, 2, 1};
+  {
+    const isa::Program p = test::hand_window_program();
+    const sim::FixedBatch b = test::one_sample();
+    expect_same_as_golden(p, b, a);
+    rtl::RtlBackend r(p, a, no_hash());
+    const sim::BackendResult got = r.run_fixed(b);
+    EXPECT_EQ(got.counters.cycles, 26u);
+    EXPECT_EQ(got.counters.stalls.at("spike_drain"), 3u);
+    EXPECT_EQ(got.counters.busy.at("core0"), 9u + 7u);
+    EXPECT_EQ(got.counters.weight_reads, 1u * 2 + 2u * 4);  // the accesses do not depend on P
+    EXPECT_EQ(got.counters.reuse.at("weight_reg_reads"), 2u * 2 + 4u * 4);
+  }
+  const isa::Program p = test::hand_window_program(2);
+  const sim::FixedBatch b = test::two_samples();
+  for (uint32_t pu : {1u, 2u}) {
+    SCOPED_TRACE("Pu " + std::to_string(pu));
+    a.time_batch = {2, 2, 4, 4096, 2, pu};
+    expect_same_as_golden(p, b, a);
+    rtl::RtlBackend r(p, a, no_hash());
+    const sim::BackendResult got = r.run_fixed(b);
+    EXPECT_EQ(got.counters.cycles, pu == 2 ? 38u : 40u);
+    EXPECT_EQ(got.counters.busy.at("core0"), pu == 2 ? 15u + 11u : 15u + 13u);
+  }
+}
+
 // A window larger than the verilated model's spike-buffer slots is refused with one line.
 TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
   isa::LoopSchedule s;
@@ -365,40 +399,36 @@ TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
   EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(ev, s), small_arch(), no_hash()));
 }
 
-// docs/architecture.md, "Parallel steps": P > 1 and Pu > 1 are refused in one line naming the
-// field; the same program on the same arch with 1 runs.
-TEST(RtlMachine, RefusesParallelSteps) {
-  // One error line naming the field (`what` = value).
-  const auto expect_refused = [](const isa::Program& p, const arch::ArchSpec& a, const std::string& what) {
-    try {
-      rtl::RtlBackend r(p, a, no_hash());
-      ADD_FAILURE() << what << " was accepted";
-    } catch (const Error& e) {
-      const std::string m = e.what();
-      EXPECT_NE(m.find(what), std::string::npos) << m;
-      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
-    }
-  };
+// docs/architecture.md, "Parallel steps": the windowed model runs any P and up to its
+// max_update_units update units per lane; one more is refused in one line naming the field,
+// and the same program on the same arch with one unit fewer runs. A program without WIN runs
+// on the event model whatever Pu (it has no time_batched step).
+TEST(RtlMachine, RefusesMoreUpdateUnitsThanTheModelHas) {
+  const uint32_t units = static_cast<uint32_t>(rtl::rtl_limits(rtl::RtlModel::WINDOWED).max_update_units);
+  EXPECT_EQ(rtl::rtl_limits(rtl::RtlModel::EVENT).max_update_units, 1);
   isa::LoopSchedule s;
   s.window = 2;
-  s.batch = 1;
+  s.batch = units + 1;
   isa::RandomProgramOptions one;
   one.nets = 1;
-  const isa::Program p = isa::reschedule(isa::random_program(3, one), s);
+  const isa::Program ev = isa::random_program(3, one);
+  const isa::Program p = isa::reschedule(ev, s);
   arch::ArchSpec a = small_arch();
+  a.lanes_per_core = std::min<uint32_t>(a.lanes_per_core, static_cast<uint32_t>(rtl::rtl_limits().fifo_ring) / (units + 1));
   a.dataflow = arch::Dataflow::TIME_BATCHED;
-  a.time_batch = {2, 1, 2, uint64_t{1} << 20, 2, 1};
-  a.spike_fifo.depth = std::max(a.spike_fifo.depth, 2 * a.lanes_per_core);
-  expect_refused(p, a, "time_batch.parallel_steps = 2");
-  a.time_batch.parallel_steps = 1;
+  a.time_batch = {2, units + 1, 2 * (units + 1), uint64_t{1} << 20, 2, units + 1};
+  a.spike_fifo.depth = std::max(a.spike_fifo.depth, (units + 1) * a.lanes_per_core);
+  try {
+    rtl::RtlBackend r(p, a, no_hash());
+    ADD_FAILURE() << units + 1 << " update units were accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("time_batch.update_units = " + std::to_string(units + 1)), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  EXPECT_NO_THROW(rtl::RtlBackend(ev, a, no_hash()));  // no WIN: the event model
+  a.time_batch.update_units = units;
   EXPECT_NO_THROW(rtl::RtlBackend(p, a, no_hash()));
-  // Update units (one per sample of a step) are not built either.
-  s.batch = 2;
-  const isa::Program p2 = isa::reschedule(isa::random_program(3, one), s);
-  a.time_batch = {2, 2, 4, uint64_t{1} << 20, 1, 2};
-  expect_refused(p2, a, "time_batch.update_units = 2");
-  a.time_batch.update_units = 1;
-  EXPECT_NO_THROW(rtl::RtlBackend(p2, a, no_hash()));
 }
 
 // docs/architecture.md, "Two verilated models": rtl_model_for runs a program with a WIN on the

@@ -62,14 +62,15 @@ inline isa::Program hand_program(uint32_t n_if, uint32_t n_fire) {
 }
 
 // The hand program (n_if = n_fire = 2) with T = T_temp = 2 in one window W = 2, B = 1: the
-// program of the time_batched hand counts (SystemcCycles / RtlMachine.TimeBatchedWindowByHand).
-inline isa::Program hand_window_program() {
+// program of the time_batched hand counts (SystemcCycles / RtlMachine.TimeBatchedWindowByHand);
+// B = 2 for the update-unit hand counts (UpdateUnitsWindowByHand, with two_samples).
+inline isa::Program hand_window_program(uint32_t batch = 1) {
   isa::Program p = hand_program(2, 2);
   p.meta["T"] = 2;
   p.meta["t_temp"] = 2;
   isa::LoopSchedule s;
   s.window = 2;
-  s.batch = 1;
+  s.batch = batch;
   return isa::reschedule(p, s);
 }
 
@@ -82,6 +83,16 @@ inline sim::FixedBatch one_sample() {
   b.in = {num::kRateMax};
   b.delta = {100};
   b.sample_id = {7};
+  return b;
+}
+
+// Two such samples.
+inline sim::FixedBatch two_samples() {
+  sim::FixedBatch b = one_sample();
+  b.samples_per_ray = 2;
+  b.in = {num::kRateMax, num::kRateMax};
+  b.delta = {100, 100};
+  b.sample_id = {7, 8};
   return b;
 }
 

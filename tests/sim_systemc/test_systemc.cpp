@@ -369,18 +369,8 @@ TEST(SystemcCycles, ParallelStepsWindowByHand) {
 // units update different samples of one step in one cycle (docs/architecture.md, "Parallel
 // steps"); the FIFO (8) holds lanes × Pu = 8 spikes.
 TEST(SystemcCycles, UpdateUnitsWindowByHand) {
-  isa::Program p = spikenerf::test::hand_program(2, 2);
-  p.meta["T"] = 2;
-  p.meta["t_temp"] = 2;
-  isa::LoopSchedule ls;
-  ls.window = 2;
-  ls.batch = 2;
-  p = isa::reschedule(p, ls);
-  FixedBatch b = one_sample();
-  b.samples_per_ray = 2;
-  b.in = {num::kRateMax, num::kRateMax};
-  b.delta = {100, 100};
-  b.sample_id = {7, 8};
+  const isa::Program p = spikenerf::test::hand_window_program(2);
+  const FixedBatch b = spikenerf::test::two_samples();
   GoldenBackend gold(p);
   const BackendResult want = gold.run_fixed(b);
   ASSERT_EQ(want.counters.input_spikes, 4u);
