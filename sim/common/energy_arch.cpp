@@ -134,15 +134,18 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
   x.instructions = it == c.busy.end() ? 0.0 : static_cast<double>(it->second);
   x.cycles = c.cycles;
   x.busy = c.busy;
+  uint32_t W = 1, B = 1;
+  for (const auto& net : p.nets)
+    for (const auto& in : net.code)
+      if (in.op == isa::Op::WIN) W = std::max(W, in.a), B = std::max(B, in.b);
+  // A program with windows keeps W steps of every sample's vectors in the spike buffer
+  // (docs/architecture.md, "Dataflows"), as the dataflow model charges it.
+  x.spike_buffer_steps = W;
   if (!c.reuse.empty()) {  // time_batched layers (docs/architecture.md, "Dataflows")
     const auto r = [&](const char* k) {
       const auto i = c.reuse.find(k);
       return i == c.reuse.end() ? 0.0 : static_cast<double>(i->second);
     };
-    uint32_t W = 1, B = 1;
-    for (const auto& net : p.nets)
-      for (const auto& in : net.code)
-        if (in.op == isa::Op::WIN) W = std::max(W, in.a), B = std::max(B, in.b);
     // The event layers' neuron updates read their bias and use the one psum register as above.
     x.bias_rd = (static_cast<double>(c.bias_add) - r("vmem_reg_writes") + r("bias_reads")) * 32;
     x.psum.reads = static_cast<double>(c.ac) - r("weight_reg_reads") + r("psum_reads");
@@ -269,8 +272,11 @@ ArchArea snn_arch_area(const arch::ArchSpec& a, const arch::EnergyTable& t) {
   const double C = a.cores;
   pc["weight_sram"] = mm2(C * t.sram_area(a.weight_sram.size_bytes));
   pc["vmem_sram"] = mm2(C * t.sram_area(a.vmem_sram.size_bytes));
+  // Per lane P adders (time_batch.parallel_steps), one psum register and Pu neuron-update units
+  // (time_batch.update_units; both 1 without them).
+  const double P = a.time_batch.parallel_steps, Pu = a.time_batch.update_units;
   pc["ac_lanes"] = mm2(C * a.lanes_per_core *
-                       (t.add_area(kPsumBits) + t.rf_write.area_m2 + t.add_area(a.vmem_bits) + t.cmp_area(a.vmem_bits)));
+                       (P * t.add_area(kPsumBits) + t.rf_write.area_m2 + Pu * (t.add_area(a.vmem_bits) + t.cmp_area(a.vmem_bits))));
   pc["encoder"] = mm2(a.encoder.lanes * (t.rng_hash.area_m2 + t.cmp_area(32)));
   pc["spike_fifo"] = mm2(C * a.spike_fifo.depth * t.rf_write.area_m2 * kSpikeAddrBits / t.rf_write.bits);
   pc["router"] = mm2(C * t.router_hop.area_m2);

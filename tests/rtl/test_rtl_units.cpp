@@ -343,6 +343,40 @@ TEST(RtlMachine, TimeBatchedWindowByHand) {
   EXPECT_EQ(got.counters.reuse.at("weight_reg_reads"), 2u * 2 + 4u * 4);  // every add reads the row
 }
 
+// docs/architecture.md, "Parallel steps": the hand counts of SystemcCycles.ParallelStepsWindowByHand
+// and UpdateUnitsWindowByHand on the RTL. The window with P = 2: LAYER 0's row adds both steps
+// in one cycle (T = 6, the last spike leaves at 9), LAYER 1's two rows one cycle each (7): 26
+// cycles. Two samples with P = 2 and Pu = 1 / 2 (the FIFO, 8, holds lanes x Pu spikes): LAYER 0
+// 15, LAYER 1 13 / 11 (n · ceil(S / Pu) update cycles): 40 / 38 cycles.
+TEST(RtlMachine, ParallelStepsAndUpdateUnitsWindowByHand) {
+  arch::ArchSpec a = test::tiny_arch();
+  a.dataflow = arch::Dataflow::TIME_BATCHED;
+  a.time_batch = {2, 1, 2, 4096, 2, 1};
+  {
+    const isa::Program p = test::hand_window_program();
+    const sim::FixedBatch b = test::one_sample();
+    expect_same_as_golden(p, b, a);
+    rtl::RtlBackend r(p, a, no_hash());
+    const sim::BackendResult got = r.run_fixed(b);
+    EXPECT_EQ(got.counters.cycles, 26u);
+    EXPECT_EQ(got.counters.stalls.at("spike_drain"), 3u);
+    EXPECT_EQ(got.counters.busy.at("core0"), 9u + 7u);
+    EXPECT_EQ(got.counters.weight_reads, 1u * 2 + 2u * 4);  // the accesses do not depend on P
+    EXPECT_EQ(got.counters.reuse.at("weight_reg_reads"), 2u * 2 + 4u * 4);
+  }
+  const isa::Program p = test::hand_window_program(2);
+  const sim::FixedBatch b = test::two_samples();
+  for (uint32_t pu : {1u, 2u}) {
+    SCOPED_TRACE("Pu " + std::to_string(pu));
+    a.time_batch = {2, 2, 4, 4096, 2, pu};
+    expect_same_as_golden(p, b, a);
+    rtl::RtlBackend r(p, a, no_hash());
+    const sim::BackendResult got = r.run_fixed(b);
+    EXPECT_EQ(got.counters.cycles, pu == 2 ? 38u : 40u);
+    EXPECT_EQ(got.counters.busy.at("core0"), pu == 2 ? 15u + 11u : 15u + 13u);
+  }
+}
+
 // A window larger than the verilated model's spike-buffer slots is refused with one line.
 TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
   isa::LoopSchedule s;
@@ -363,6 +397,72 @@ TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
   }
   s.window = static_cast<uint32_t>(rtl::rtl_limits().max_window);
   EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(ev, s), small_arch(), no_hash()));
+}
+
+// docs/architecture.md, "Parallel steps": the windowed model runs any P and up to its
+// max_update_units update units per lane; one more is refused in one line naming the field,
+// and the same program on the same arch with one unit fewer runs. A program without WIN runs
+// on the event model whatever Pu (it has no time_batched step).
+TEST(RtlMachine, RefusesMoreUpdateUnitsThanTheModelHas) {
+  const uint32_t units = static_cast<uint32_t>(rtl::rtl_limits(rtl::RtlModel::WINDOWED).max_update_units);
+  EXPECT_EQ(rtl::rtl_limits(rtl::RtlModel::EVENT).max_update_units, 1);
+  isa::LoopSchedule s;
+  s.window = 2;
+  s.batch = units + 1;
+  isa::RandomProgramOptions one;
+  one.nets = 1;
+  const isa::Program ev = isa::random_program(3, one);
+  const isa::Program p = isa::reschedule(ev, s);
+  arch::ArchSpec a = small_arch();
+  a.lanes_per_core = std::min<uint32_t>(a.lanes_per_core, static_cast<uint32_t>(rtl::rtl_limits().fifo_ring) / (units + 1));
+  a.dataflow = arch::Dataflow::TIME_BATCHED;
+  a.time_batch = {2, units + 1, 2 * (units + 1), uint64_t{1} << 20, 2, units + 1};
+  a.spike_fifo.depth = std::max(a.spike_fifo.depth, (units + 1) * a.lanes_per_core);
+  try {
+    rtl::RtlBackend r(p, a, no_hash());
+    ADD_FAILURE() << units + 1 << " update units were accepted";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("time_batch.update_units = " + std::to_string(units + 1)), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  }
+  EXPECT_NO_THROW(rtl::RtlBackend(ev, a, no_hash()));  // no WIN: the event model
+  a.time_batch.update_units = units;
+  EXPECT_NO_THROW(rtl::RtlBackend(p, a, no_hash()));
+}
+
+// docs/architecture.md, "Two verilated models": rtl_model_for runs a program with a WIN on the
+// windowed model and every other program on the event model (no window slots, no lane files).
+// One-step windows of batch 1 would fit the event model's single slot, so they show that the
+// choice follows the WIN and not the sizes; each case is golden- and systemc-exact on the model
+// it ran on. The event model refuses a WIN outright (a wrong choice is an error, not a run
+// without the window's loop order).
+TEST(RtlMachine, ProgramsWithWinRunOnTheWindowedModelOthersOnTheEventModel) {
+  EXPECT_EQ(rtl::rtl_limits(rtl::RtlModel::EVENT).max_window, 1);
+  EXPECT_EQ(rtl::rtl_limits(rtl::RtlModel::EVENT).max_batch, 1);
+  EXPECT_GT(rtl::rtl_limits(rtl::RtlModel::WINDOWED).max_window, 1);
+  isa::RandomProgramOptions one;
+  one.nets = 1;
+  const isa::Program ev = isa::random_program(5, one);
+  const sim::FixedBatch b = sim::quantize_inputs(sim::random_batch(5, ev, 0, 2, 3), ev);
+  isa::LoopSchedule s;
+  s.window = 1;
+  s.batch = 1;
+  const size_t L = ev.nets[0].layers.size();
+  s.order.assign(L, isa::LoopOrder::EVENT);
+  const isa::Program w_ev = isa::reschedule(ev, s);
+  s.order.assign(L, isa::LoopOrder::TIME_BATCHED);
+  const isa::Program w_tb = isa::reschedule(ev, s);
+  const std::pair<const isa::Program*, rtl::RtlModel> cases[] = {
+      {&ev, rtl::RtlModel::EVENT}, {&w_ev, rtl::RtlModel::WINDOWED}, {&w_tb, rtl::RtlModel::WINDOWED}};
+  for (const auto& [p, want] : cases) {
+    SCOPED_TRACE(rtl::to_string(want));
+    EXPECT_STREQ(rtl::to_string(rtl::rtl_model_for(*p)), rtl::to_string(want));
+    CaseResult res;
+    compare_backends(*p, small_arch(), b, true, res);
+    EXPECT_STREQ(rtl::to_string(res.rtl_model), rtl::to_string(want));
+    for (const auto& m : res.mismatches) ADD_FAILURE() << m;
+  }
 }
 
 TEST(RtlMachine, SeveralWidthsSaturationAndEtsCutInOneLsb) {
