@@ -104,9 +104,19 @@ mapfile -t keys < <("$py" -c 'import json,sys; [print(t[0]) for t in json.load(o
 [ "${#keys[@]}" -eq 6 ] || fail "round 1 has ${#keys[@]} tasks (want 6, one point each)"
 key_of() { echo "${keys[$1]}"; }
 safe() { sed 's/[^A-Za-z0-9._-]/_/g' <<<"$1"; }
+# The wait is bounded by time, not by a number of polls: on a loaded machine (CI runs this beside
+# other tests, under ASan) a task may stay PENDING for a minute, and one squeue call may take a
+# second. The loop ends early only when the job has left the queue with nothing caught.
 killed=
-for _ in $(seq 1 1500); do
-  for t in $(squeue -h -r -j "$job" -t RUNNING -o %K 2>/dev/null); do
+seen_running=0
+deadline=$((SECONDS + 300))
+while [ "$SECONDS" -lt "$deadline" ]; do
+  queued=$(squeue -h -r -j "$job" -o '%K %T' 2>/dev/null) || { sleep 0.2; continue; }
+  if [ -z "$queued" ] && [ -z "$(squeue -h -j "$job" -o %i 2>/dev/null)" ]; then
+    break
+  fi
+  for t in $(awk '$2 == "RUNNING" { print $1 }' <<<"$queued"); do
+    seen_running=1
     if [ -e "$out/work/logs/$(safe "$(key_of "$t")").log" ] && [ ! -s "$out/shards/r1-t$t.jsonl" ]; then
       scancel "${job}_$t"
       killed=$t
@@ -115,7 +125,16 @@ for _ in $(seq 1 1500); do
   done
   sleep 0.02
 done
-[ -n "$killed" ] || fail "never caught an array task of job $job running a point"
+if [ -z "$killed" ]; then
+  echo "sweep_slurm: after $((SECONDS - deadline + 300)) s: squeue for job $job:" >&2
+  squeue -r -j "$job" -o '%i %T %M %R' >&2 || true
+  sacct -j "$job" -n -o JobID,State,Elapsed 2>/dev/null >&2 || true
+  ls -l "$out/work/logs" "$out/shards" >&2 2>/dev/null || true
+  if [ "$seen_running" = 0 ]; then
+    fail "no array task of job $job was RUNNING within 300 s (queue above)"
+  fi
+  fail "never caught an array task of job $job running a point (every point started and ended between two polls)"
+fi
 "$exe" sweep --status "$out" --wait --poll 0.3 --quiet
 if [ -s "$out/shards/r1-t$killed.jsonl" ]; then
   # The point finished between the check and the signal: honest, but then nothing was lost.
