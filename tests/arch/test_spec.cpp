@@ -154,7 +154,8 @@ TEST(ArchSpec, ParallelSteps) {
 }
 
 TEST(ArchSpec, ShippedConfigsLoad) {
-  for (const char* n : {"default", "small", "large", "default_tb", "default_ptb", "large_ptb", "ann_baseline", "ann_default", "ann_large"}) {
+  for (const char* n : {"default", "small", "large", "default_tb", "default_ptb", "large_ptb", "ann_baseline", "ann_default", "ann_large",
+                        "ann_default_ptb", "ann_large_ptb"}) {
     const ArchSpec a = load_arch_named(n);
     EXPECT_EQ(a.name, n);
     EXPECT_NO_THROW(load_energy_named(a.tech_node)) << n;
@@ -164,6 +165,8 @@ TEST(ArchSpec, ShippedConfigsLoad) {
   EXPECT_EQ(load_arch_named("ann_baseline").mac_array->rows, 16u);
   EXPECT_EQ(iso_area_ann(load_arch_named("default")), "ann_default");
   EXPECT_EQ(iso_area_ann(load_arch_named("large")), "ann_large");
+  EXPECT_EQ(iso_area_ann(load_arch_named("default_ptb")), "ann_default_ptb");
+  EXPECT_EQ(iso_area_ann(load_arch_named("large_ptb")), "ann_large_ptb");
   EXPECT_EQ(iso_area_ann(load_arch_named("small")), "ann_baseline");
 }
 

@@ -128,7 +128,9 @@ TEST(EnergyArch, RunAreaChargesTheBuffers) {
 
 TEST(EnergyArch, IsoAreaPairs) {
   const arch::EnergyTable t45 = arch::load_energy_named("45nm"), t22 = arch::load_energy_named("22nm");
-  for (const auto& [snn, ann, t] : {std::tuple{"default", "ann_default", &t45}, std::tuple{"large", "ann_large", &t22}}) {
+  for (const auto& [snn, ann, t] : {std::tuple{"default", "ann_default", &t45}, std::tuple{"large", "ann_large", &t22},
+                                     std::tuple{"default_ptb", "ann_default_ptb", &t45},
+                                     std::tuple{"large_ptb", "ann_large_ptb", &t22}}) {
     const double s = snn_arch_area(arch::load_arch_named(snn), *t).total_mm2;
     const double n = ann_arch_area(arch::load_arch_named(ann), *t).total_mm2;
     EXPECT_LT(std::abs(s - n) / s, 0.02) << snn << " " << s << " mm² vs " << ann << " " << n << " mm²";
