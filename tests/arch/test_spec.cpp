@@ -155,7 +155,7 @@ TEST(ArchSpec, ParallelSteps) {
 
 TEST(ArchSpec, ShippedConfigsLoad) {
   for (const char* n : {"default", "small", "large", "default_tb", "default_ptb", "large_ptb", "ann_baseline", "ann_default", "ann_large",
-                        "ann_default_ptb", "ann_large_ptb"}) {
+                        "ann_default_ptb", "ann_large_ptb", "ann_default_ptb_runarea", "ann_large_ptb_runarea"}) {
     const ArchSpec a = load_arch_named(n);
     EXPECT_EQ(a.name, n);
     EXPECT_NO_THROW(load_energy_named(a.tech_node)) << n;
