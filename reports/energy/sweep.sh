@@ -31,9 +31,10 @@ POINTS=(
   "golden_default_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default"
   "golden_large_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|large"
   # Parallel steps (docs/architecture.md, "Parallel steps"): the best point on default/large +
-  # time_batched W 16, B 4, P 16; the ANN is the base config's partner (no ptb pair exists).
-  "golden_default_ptb_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default_ptb|ann_default"
-  "golden_large_ptb_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large_ptb|ann_large"
+  # time_batched W 16, B 4, P 16, Pu 4; the ANN is their own iso-area partner (`iso`:
+  # ann_default_ptb / ann_large_ptb).
+  "golden_default_ptb_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default_ptb"
+  "golden_large_ptb_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large_ptb"
 )
 # The measured rows: the demo's crop through systemc, checked bit for bit against golden.
 SC_POINTS=(
@@ -42,9 +43,9 @@ SC_POINTS=(
   "sc_default_crop_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default"
   "sc_default_tb_crop_tandem_T32_ets16|spheres_qcfs32_tandem|--T 32 --t-temp 16 --coding deterministic --seed 0|default_tb"
   "sc_default_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default"
-  "sc_default_ptb_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default_ptb|ann_default"
+  "sc_default_ptb_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default_ptb"
   "sc_large_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large"
-  "sc_large_ptb_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large_ptb|ann_large"
+  "sc_large_ptb_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large_ptb"
 )
 want=("$@")
 for p in "${POINTS[@]}" "${SC_POINTS[@]}"; do
