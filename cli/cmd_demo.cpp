@@ -2,9 +2,10 @@
 // whole pipeline with the shipped model: scene -> convert -> compile -> render through golden
 // (and the ANN baseline) -> one crop through systemc and rtl, each checked bit for bit against
 // golden -> the dataflow model (event and time_batched W × B, issue 14) on the crop's samples ->
-// OUT/report.json, OUT/summary.md and a summary table. Every stage after the scene is
-// the user-facing subcommand run as a child process, so the demo exercises exactly what a user
-// runs, and each stage's log is kept in OUT/logs.
+// the QCFS model on `<arch>_ptb` (parallel steps) through systemc on the crop -> OUT/report.json,
+// OUT/summary.md and a summary table. Every stage after the scene is the user-facing subcommand
+// run as a child process, so the demo exercises exactly what a user runs, and each stage's log
+// is kept in OUT/logs.
 #include "cli/registry.hpp"
 #include "reports/src/sweep.hpp"
 #include "workloads/dataset/dataset.hpp"
@@ -162,6 +163,13 @@ std::string fmt_num(double v, const char* f) {
   return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : std::string("n/a");
 }
 
+// The parallel-steps variant of --arch (`<arch>_ptb` in arch/configs, docs/architecture.md
+// "Parallel steps"), or "" when there is none.
+std::string ptb_arch_of(const DemoSpec& spec) {
+  const std::string name = spec.arch + "_ptb";
+  return std::ifstream(std::string(SPIKENERF_SOURCE_DIR) + "/arch/configs/" + name + ".yaml") ? name : "";
+}
+
 // The golden render of the crop with the dataflow model's grid (report OUT/NAME.json).
 std::vector<std::string> dataflow_args(const DemoSpec& spec, const std::string& prog, const std::string& model,
                                        const std::string& name) {
@@ -239,6 +247,22 @@ nlohmann::ordered_json stage_pipeline(const DemoSpec& spec) {
     const double qcpu0 = child_cpu_s();
     st["qcfs_dataflow_s"] = run_stage(spec, "render_golden_dataflow_qcfs", dataflow_args(spec, qprog, qm, "qcfs_dataflow"));
     st["qcfs_dataflow_cpu_s"] = child_cpu_s() - qcpu0;
+    // Issue 14, parallel steps: the same SNN compiled for `<arch>_ptb` (time_batched W 16, B 4,
+    // P 16 adders and Pu 4 update units per lane) through systemc on the crop, checked against
+    // golden; measured, against that config's iso-area ANN partner.
+    const std::string ptb = ptb_arch_of(spec);
+    if (!ptb.empty()) {
+      const std::string pprog = spec.out + "/qcfs_ptb.snp";
+      const double pcpu0 = child_cpu_s();
+      st["qcfs_ptb_arch"] = ptb;
+      st["qcfs_ptb_compile_s"] = run_stage(spec, "compile_qcfs_ptb", {"compile", "--snn", qsnn, "--arch", ptb, "--out", pprog});
+      st["qcfs_ptb_systemc_s"] = run_stage(spec, "render_systemc_qcfs_ptb",
+                                           {"render", "--backend", "systemc", "--program", pprog, "--ann", qm, "--arch", ptb,
+                                            "--data", data, "--split", "test", "--views", "0", "--crop", spec.crop,
+                                            "--packet-rays", "8", "--compare-golden", "--no-images", "--report",
+                                            spec.out + "/qcfs_systemc_ptb.json"});
+      st["qcfs_ptb_cpu_s"] = child_cpu_s() - pcpu0;
+    }
   }
   return st;
 }
@@ -250,7 +274,10 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
   const auto gold = read_json(spec.out + "/golden.json");
   const auto sc = read_json(spec.out + "/systemc.json");
   const auto rtl = read_json(spec.out + "/rtl.json");
-  const bool exact = sc.value("bit_exact_vs_golden", false) && rtl.value("bit_exact_vs_golden", false);
+  const std::string ptb = qcfs_model_of(spec).empty() ? "" : ptb_arch_of(spec);
+  const nlohmann::json qptb = ptb.empty() ? nlohmann::json() : read_json(spec.out + "/qcfs_systemc_ptb.json");
+  const bool exact = sc.value("bit_exact_vs_golden", false) && rtl.value("bit_exact_vs_golden", false) &&
+                     (ptb.empty() || qptb.value("bit_exact_vs_golden", false));
   // golden has no cycles, so the arch energy model is read from the systemc crop.
   const double arch_ratio = num(sc, "/energy_ratio_arch");
   nlohmann::ordered_json sum;
@@ -293,6 +320,14 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
     sum["qcfs_dataflow_best_window"] = num(qdf, "/dataflow_model/best/window");
     sum["qcfs_dataflow_best_batch"] = num(qdf, "/dataflow_model/best/batch");
   }
+  if (!ptb.empty()) {
+    sum["qcfs_ptb_arch"] = ptb;
+    sum["qcfs_ptb_ann_arch"] = qptb.at("energy_j").at("ann_arch").value("arch", "");
+    sum["qcfs_ptb_energy_ratio_arch"] = num(qptb, "/energy_ratio_arch");
+    sum["qcfs_ptb_cycles_crop_systemc"] = num(qptb, "/cycles");
+    sum["qcfs_ptb_fps_systemc"] = num(qptb, "/fps");
+    sum["qcfs_ptb_bit_exact_vs_golden"] = qptb.value("bit_exact_vs_golden", false);
+  }
   report["summary"] = sum;
   report["reports"] = {{"ann", spec.out + "/ann.json"}, {"golden", spec.out + "/golden.json"},
                        {"systemc", spec.out + "/systemc.json"}, {"rtl", spec.out + "/rtl.json"},
@@ -303,6 +338,7 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
     report["reports"]["qcfs_systemc"] = spec.out + "/qcfs_systemc.json";
     report["reports"]["qcfs_dataflow"] = spec.out + "/qcfs_dataflow.json";
   }
+  if (!ptb.empty()) report["reports"]["qcfs_systemc_ptb"] = spec.out + "/qcfs_systemc_ptb.json";
   write_file_atomic(spec.out + "/report.json", report.dump(2) + "\n");
 
   const auto& s = report["scene"];
@@ -339,6 +375,12 @@ bool stage_report(const DemoSpec& spec, nlohmann::ordered_json& report) {
                     fmt_num(sum["qcfs_energy_ratio_arch"], "{:.4f}")));
     df_row("QCFS ", "qcfs_");
   }
+  if (!ptb.empty())
+    row(fmt::format("QCFS energy ANN / SNN, arch model, parallel steps (`{}`, systemc crop, vs `{}`)", ptb,
+                    sum["qcfs_ptb_ann_arch"].get<std::string>()),
+        fmt::format("{}x, {} cycles, {} fps, bit-exact {}", fmt_num(sum["qcfs_ptb_energy_ratio_arch"], "{:.4f}"),
+                    fmt_num(sum["qcfs_ptb_cycles_crop_systemc"], "{:.0f}"), fmt_num(sum["qcfs_ptb_fps_systemc"], "{:.4g}"),
+                    sum["qcfs_ptb_bit_exact_vs_golden"].get<bool>() ? "yes" : "NO"));
   row("latency per ray (systemc)", fmt_num(sum["latency_s_per_ray_systemc"], "{:.3e}") + " s");
   row(fmt::format("fps at the `{}` clock (systemc)", spec.arch), fmt_num(sum["fps_systemc"], "{:.4g}"));
   row("bit-exact systemc / rtl vs golden", fmt::format("{} / {}", sum["bit_exact_systemc_vs_golden"].get<bool>() ? "yes" : "NO",

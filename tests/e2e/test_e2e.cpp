@@ -166,6 +166,18 @@ void report_agrees_with_its_sources() {
                                          s.at(pre + "dataflow_event_ratio_arch_model").get<double>());
     EXPECT_NE(slurp(out_ / "summary.md").find(line), std::string::npos) << line;
   }
+  // Issue 14, parallel steps: the QCFS program on default_ptb through systemc on the crop,
+  // bit-exact to golden, priced against its iso-area partner ann_default_ptb.
+  const json qp = read_json(out_ / "qcfs_systemc_ptb.json");
+  EXPECT_TRUE(qp.at("bit_exact_vs_golden").get<bool>());
+  EXPECT_TRUE(s.at("qcfs_ptb_bit_exact_vs_golden").get<bool>());
+  EXPECT_EQ(s.at("qcfs_ptb_ann_arch").get<std::string>(), "ann_default_ptb");
+  EXPECT_DOUBLE_EQ(s.at("qcfs_ptb_energy_ratio_arch").get<double>(), qp.at("energy_ratio_arch").get<double>());
+  EXPECT_EQ(s.at("qcfs_ptb_cycles_crop_systemc").get<double>(), qp.at("cycles").get<double>());
+  EXPECT_GT(s.at("qcfs_ptb_cycles_crop_systemc").get<double>(), 0.0);
+  const std::string ptb_line = fmt::format("{:.4f}x, {:.0f} cycles", s.at("qcfs_ptb_energy_ratio_arch").get<double>(),
+                                           s.at("qcfs_ptb_cycles_crop_systemc").get<double>());
+  EXPECT_NE(slurp(out_ / "summary.md").find(ptb_line), std::string::npos) << ptb_line;
   for (const auto& [name, path] : r.at("reports").items()) EXPECT_TRUE(fs::is_regular_file(path.get<std::string>())) << name;
 }
 
