@@ -166,9 +166,23 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
     file(RELATIVE_PATH _pgo_h ${CMAKE_BINARY_DIR} ${_pgo_use}/profile.h)
     list(APPEND _model_opts "$<$<STREQUAL:$<TARGET_PROPERTY:NAME>,spikenerf_rtl>:-fprofile-use=${_pgo_use};-fprofile-partial-training;-Wno-error=coverage-mismatch;-include;${_pgo_h}>")
   endif()
+  # In a sanitizer build the generated models (not Verilator's runtime, not the harness) compile
+  # without ASan/UBSan instrumentation: GCC 12 at -O1 spends 100x longer on an instrumented
+  # generated file (one 2.3 MB file of Vsnpu_top: 304 s of CPU against 2.9 s uninstrumented, 15 s
+  # instrumented at -O0), which made the two models most of CI's ASan stage, and at -O0 they
+  # would run the RTL tests several times slower. What this gives up: checks inside code
+  # Verilator generated from rtl/src (array indices there follow Verilog semantics, not C++'s);
+  # every access the harness, the runtime and the rest of the suite make stays checked
+  # (docs/robustness.md, "Sanitizers").
+  set(_gen_opts ${_model_opts})
+  if(SPIKENERF_SANITIZE)
+    list(APPEND _gen_opts -fno-sanitize=all)
+  endif()
   get_target_property(_rtl_srcs spikenerf_rtl SOURCES)
   foreach(_s ${_rtl_srcs})
-    if(NOT _s MATCHES "^${CMAKE_CURRENT_SOURCE_DIR}/tb/")
+    if(_s MATCHES "^${CMAKE_CURRENT_BINARY_DIR}/")
+      set_source_files_properties(${_s} TARGET_DIRECTORY spikenerf_rtl PROPERTIES COMPILE_OPTIONS "${_gen_opts}")
+    elseif(NOT _s MATCHES "^${CMAKE_CURRENT_SOURCE_DIR}/tb/")
       set_source_files_properties(${_s} TARGET_DIRECTORY spikenerf_rtl PROPERTIES COMPILE_OPTIONS "${_model_opts}")
     endif()
   endforeach()
