@@ -45,24 +45,35 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/snpu_top.sv)
   _snpu_key(_depth "\nspike_fifo: *{ *depth: *([0-9]+)")
   _snpu_key(_packet "\npacket: *{ *samples: *([0-9]+)")
   # The FIFO ring is a power of two >= the spec's depth (the depth itself is a register).
-  set(_maxd 2)
-  while(_maxd LESS _depth)
-    math(EXPR _maxd "${_maxd} * 2")
-  endwhile()
+  function(_snpu_ring out depth)
+    set(_r 2)
+    while(_r LESS ${depth})
+      math(EXPR _r "${_r} * 2")
+    endwhile()
+    set(${out} ${_r} PARENT_SCOPE)
+  endfunction()
+  _snpu_ring(_maxd ${_depth})
   # The packet memory holds the spec's packet.samples; the other memory sizes are enough for
   # the regression and a NeRF crop (checked at run time).
   set(SNPU_PARAMS
-    NCores=${_cores} NLanes=${_lanes} ELanes=${_enc} NEts=${_ets} MaxD=${_maxd} MaxLinks=16
+    NCores=${_cores} NLanes=${_lanes} ELanes=${_enc} NEts=${_ets} MaxLinks=16
     MaxP=${_packet} MaxL=16 MaxIn=256 MaxN=256 MaxCode=256 WDepth=16384 BDepth=256 VDepth=16384)
   # Two builds of snpu_top (docs/architecture.md, "Two verilated models"; the harness picks one
   # per program, rtl_model_for): the windowed model (Vsnpu_top) has WMax spike-buffer window
-  # slots and BMax entries of the lane psum/membrane files of time_batched (W·S <= BMax; a
-  # spike id {slot, batch index, neuron} is 16 bits: clog2(WMax) + clog2(BMax) + clog2(MaxN)
-  # <= 16) and PuMax neuron-update units per lane (time_batch.update_units); the event model
-  # (Vsnpu_event) is built without windows (Windows=0, PuMax=1), so programs
-  # without WIN pay nothing for them.
-  set(SNPU_WIN_PARAMS WMax=8 BMax=32 PuMax=4)
-  set(SNPU_EVENT_PARAMS Windows=0 WMax=1 BMax=1 PuMax=1)
+  # slots, batches of up to SMax samples (the lane membrane file, the batch's sample list),
+  # BMax entries of the lane psum file (W·S <= BMax) and PuMax neuron-update units per lane
+  # (time_batch.update_units). A spike id {slot, batch index, neuron} is 16 bits:
+  # clog2(WMax) + clog2(SMax) + clog2(MaxN) <= 16 (snpu_spike_buf checks it). Sized for
+  # default_ptb (W 16, B 4, psum_entries 64) and default_tb (W 4, B 8); its FIFO ring holds at
+  # least default_ptb's spike_fifo.depth 256. The event model (Vsnpu_event) is built without
+  # windows (Windows=0, PuMax=1) and with the spec's FIFO ring, so programs without WIN pay
+  # nothing for them.
+  _snpu_ring(_win_maxd 256)
+  if(_win_maxd LESS _maxd)
+    set(_win_maxd ${_maxd})
+  endif()
+  set(SNPU_WIN_PARAMS MaxD=${_win_maxd} WMax=16 SMax=8 BMax=64 PuMax=4)
+  set(SNPU_EVENT_PARAMS MaxD=${_maxd} Windows=0 WMax=1 SMax=1 BMax=1 PuMax=1)
   if(SPIKENERF_RTL_COVERAGE)
     set(_cov true)
   else()

@@ -30,14 +30,16 @@ module snpu_core #(
   parameter int VDepth  = 1024,
   parameter int MaxP    = 64,
   parameter int MaxN    = 64,
-  parameter int WMax    = 8,
-  parameter int BMax    = 32,
+  parameter int WMax    = 8,     // window slots
+  parameter int SMax    = 8,     // samples of a batch: the membrane file's entries
+  parameter int BMax    = 32,    // the psum file's entries: W · S <= BMax
   parameter int PuMax   = 1,     // neuron-update units per lane (time_batch.update_units <= PuMax)
   parameter bit Windows = 1'b1,  // 0: the event model, without the time_batched sequencer and files
   localparam int Pw  = $clog2(MaxP),
   localparam int Nw  = $clog2(MaxN),
   localparam int Kw  = WMax > 1 ? $clog2(WMax) : 1,
   localparam int Bw  = BMax > 1 ? $clog2(BMax) : 1,
+  localparam int BIw = SMax > 1 ? $clog2(SMax) : 1,  // a sample of the batch
   localparam int WAw = $clog2(WDepth),
   localparam int BAw = $clog2(BDepth),
   localparam int VAw = $clog2(VDepth)
@@ -69,7 +71,7 @@ module snpu_core #(
   input  logic                      tb_i,
   input  logic [15:0]               win_i,
   input  logic [15:0]               bs_i,
-  input  logic [BMax-1:0][Pw-1:0]   bl_i,
+  input  logic [SMax-1:0][Pw-1:0]   bl_i,
   input  logic [15:0]               par_i,          // time_batch.parallel_steps P (>= 1)
   input  logic [15:0]               upd_i,          // time_batch.update_units Pu (1..PuMax)
   // The (step, sample) bits of the row being loaded (the spike buffer, one cycle after the
@@ -241,7 +243,7 @@ module snpu_core #(
     end
   end
   assign baddr = BAw'(bbase_i + 32'(k_q));
-  assign tb_p  = bl_i[tr_q.s[Bw-1:0]];
+  assign tb_p  = bl_i[tr_q.s[BIw-1:0]];
   assign vaddr = VAw'(vbase_i + (tb ? 32'(tb_p) : 32'(p_i)) * 32'(chunks0_i) + 32'(k_q));
   assign upd_u = 16'(32'(tr_q.uk) * 32'(bs_i) + 32'(tr_q.us));
   logic [15:0] n_uact;  // how many
@@ -274,7 +276,7 @@ module snpu_core #(
       for (int i = 0; i < PuMax; i++) begin
         for (int n = 0; n < NLanes; n++) begin
           push_idx[i*NLanes + n] = first + 16'(n);
-          if (tb) push_idx[i*NLanes + n] = 16'({Kw'(tr_q.uk), Bw'(32'(tr_q.us) + 32'(i)), Nw'(first + 16'(n))});
+          if (tb) push_idx[i*NLanes + n] = 16'({Kw'(tr_q.uk), BIw'(32'(tr_q.us) + 32'(i)), Nw'(first + 16'(n))});
         end
       end
     end
@@ -718,7 +720,7 @@ module snpu_core #(
   );
 
   // time_batched lane state (docs/architecture.md, "Dataflows" and "Parallel steps"), two
-  // register files whose row holds a word per lane: the membrane file (BMax entries: sample s
+  // register files whose row holds a word per lane: the membrane file (SMax entries: sample s
   // of the batch; Pu update units read and write Pu entries of it per cycle) and the psum file
   // (BMax entries: (step, sample) k * S + s, flash-cleared per chunk through its valid bits;
   // banked by k mod P', so an add cycle's P' entries, one (sample, group), are written by P'
@@ -729,14 +731,13 @@ module snpu_core #(
   logic [PuMax-1:0][NLanes*32-1:0] p_rd;         // and its psums
 
   if (Windows) begin : g_files
-    logic [NLanes*48-1:0] mf_q [BMax];
+    logic [NLanes*48-1:0] mf_q [SMax];
     logic [NLanes*32-1:0] pf_q [BMax];
     logic [BMax-1:0]      pv_q;
 
-    for (genvar u = 0; u < BMax; u++) begin : g_entry
+    for (genvar u = 0; u < SMax; u++) begin : g_mentry
       logic                 m_we;
       logic [NLanes*48-1:0] m_wd;
-      logic [NLanes*32-1:0] p_wd;
       always_comb begin
         m_we = tb_ld && 32'(tr_q.s) == u;
         m_wd = v_row;
@@ -746,6 +747,15 @@ module snpu_core #(
             m_wd = vn_rd[i];
           end
         end
+      end
+      always_ff @(posedge clk_i) begin
+        if (m_we) mf_q[u] <= m_wd;
+      end
+    end
+
+    for (genvar u = 0; u < BMax; u++) begin : g_entry
+      logic [NLanes*32-1:0] p_wd;
+      always_comb begin
         for (int n = 0; n < NLanes; n++) begin
           logic [31:0] old;
           old = pv_q[u] ? pf_q[u][n*32 +: 32] : 32'd0;
@@ -754,7 +764,6 @@ module snpu_core #(
         end
       end
       always_ff @(posedge clk_i) begin
-        if (m_we) mf_q[u] <= m_wd;
         if (tb_grp[u]) pf_q[u] <= p_wd;
       end
     end
@@ -766,11 +775,12 @@ module snpu_core #(
     end
 
     always_comb begin
-      m_row = tb_wb ? mf_q[tr_q.s[Bw-1:0]] : '0;
+      m_row = tb_wb ? mf_q[tr_q.s[BIw-1:0]] : '0;
       for (int i = 0; i < PuMax; i++) begin
-        logic [Bw-1:0] pe, me;
+        logic [Bw-1:0]  pe;
+        logic [BIw-1:0] me;
         pe = Bw'(32'(upd_u) + 32'(i));
-        me = Bw'(32'(tr_q.us) + 32'(i));
+        me = BIw'(32'(tr_q.us) + 32'(i));
         m_rd[i] = uact[i] ? mf_q[me] : '0;
         p_rd[i] = (uact[i] && pv_q[pe]) ? pf_q[pe] : '0;
       end

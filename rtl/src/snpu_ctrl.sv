@@ -20,13 +20,13 @@ module snpu_ctrl #(
   parameter int MaxCode = 256,
   parameter int VDepth  = 1024,
   parameter int WMax    = 8,     // spike-buffer slots: the largest window
-  parameter int BMax    = 32,    // samples of a time_batched batch (lane membrane file)
+  parameter int SMax    = 8,     // samples of a time_batched batch (S <= SMax, the sample list)
   // 0: the event model (rtl/CMakeLists.txt): no windows, every LAYER in the event order; WIN
   // is then a NOP (the harness runs programs with WIN on the windowed model only).
   parameter bit Windows = 1'b1,
   localparam int Pw  = $clog2(MaxP),
   localparam int Kw  = WMax > 1 ? $clog2(WMax) : 1,
-  localparam int Bw  = BMax > 1 ? $clog2(BMax) : 1,
+  localparam int BIw = SMax > 1 ? $clog2(SMax) : 1,  // the batch index
   localparam int Lw  = $clog2(MaxL),
   localparam int Cw  = $clog2(MaxCode),
   localparam int VAw = $clog2(VDepth)
@@ -67,7 +67,7 @@ module snpu_ctrl #(
   output logic                              tb_o,
   output logic [15:0]                       win_o,
   output logic [15:0]                       bs_o,
-  output logic [BMax-1:0][Pw-1:0]           bl_o,
+  output logic [SMax-1:0][Pw-1:0]           bl_o,
   output logic [3:0]                        sb_src_kind_o,
   output logic [3:0][Lw-1:0]                sb_src_layer_o,
   // Layer step, broadcast to the cores.
@@ -219,7 +219,7 @@ module snpu_ctrl #(
   assign wwin  = Windows ? wr_q.win : 16'd1;
   logic          tbf_d, tbf_q;          // the first cycle of a batch step
   logic          mk_list;               // a batch starts: form its list from wr_d.b0
-  logic [BMax-1:0][Pw-1:0] bl_d, bl_q;  // the batch's active samples
+  logic [SMax-1:0][Pw-1:0] bl_d, bl_q;  // the batch's active samples
   logic [15:0]   bs_d, bs_q;            // and their number S
   logic [15:0]   tact_q [MaxP];
   logic [MaxP-1:0] tact_valid_q;        // flash clear of t_act (CLR)
@@ -344,7 +344,7 @@ module snpu_ctrl #(
     if (st_q == StStep && tb_on && bnext < 32'(n_p)) next_act = next_active(active_q, n_p, (Pw + 1)'(bnext));
   end
 
-  // The active samples among packet samples [b0, b0 + B) of a batch that starts (S <= BMax,
+  // The active samples among packet samples [b0, b0 + B) of a batch that starts (S <= SMax,
   // checked by the host), formed only then.
   if (Windows) begin : g_list
     always_comb begin
@@ -353,9 +353,9 @@ module snpu_ctrl #(
       if (mk_list) begin
         bl_d = '0;
         bs_d = '0;
-        for (int i = 0; i < BMax && 32'(i) < bdiv; i++) begin  // a run-time bound: not unrolled
+        for (int i = 0; i < SMax && 32'(i) < bdiv; i++) begin  // a run-time bound: not unrolled
           if (wr_d.b0 + 32'(i) < 32'(n_p) && active_q[Pw'(wr_d.b0 + 32'(i))]) begin
-            bl_d[bs_d[Bw-1:0]] = Pw'(wr_d.b0 + 32'(i));
+            bl_d[bs_d[BIw-1:0]] = Pw'(wr_d.b0 + 32'(i));
             bs_d = bs_d + 16'd1;
           end
         end
@@ -676,7 +676,15 @@ module snpu_ctrl #(
       ec_q     <= '0;
       el_q     <= '0;
       active_q <= '0;
-      wr_q     <= '{win: 16'd1, batch: 16'd1, inwin: 1'b0, k: '0, tb: 1'b0, tag: 32'd1, fa: '0, b0: '0};
+      // Field by field (Icarus rejects a struct assignment pattern here, docs/verification.md).
+      wr_q.win   <= 16'd1;
+      wr_q.batch <= 16'd1;
+      wr_q.inwin <= 1'b0;
+      wr_q.k     <= '0;
+      wr_q.tb    <= 1'b0;
+      wr_q.tag   <= 32'd1;
+      wr_q.fa    <= '0;
+      wr_q.b0    <= '0;
       tbf_q    <= 1'b0;
       bl_q     <= '0;
       bs_q     <= '0;

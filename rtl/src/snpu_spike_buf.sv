@@ -20,8 +20,9 @@ module snpu_spike_buf #(
   parameter int MaxN   = 64,
   parameter int ELanes = 4,
   parameter int NCores = 2,
-  parameter int WMax   = 8,
-  parameter int BMax   = 32,
+  parameter int WMax   = 8,      // window slots
+  parameter int SMax   = 8,      // samples of a time_batched batch
+  parameter int BMax   = 32,     // (slot, sample) pairs of a batch's window: W · S <= BMax
   parameter bit Windows = 1'b1,  // 0: the event model (one slot, no union, no queries)
   localparam int Sw  = (MaxIn > MaxN) ? MaxIn : MaxN,
   localparam int Pw  = $clog2(MaxP),
@@ -29,7 +30,8 @@ module snpu_spike_buf #(
   localparam int Iw  = $clog2(MaxIn),
   localparam int Nw  = $clog2(MaxN),
   localparam int Kw  = WMax > 1 ? $clog2(WMax) : 1,
-  localparam int Bw  = BMax > 1 ? $clog2(BMax) : 1
+  localparam int Bw  = BMax > 1 ? $clog2(BMax) : 1,
+  localparam int BIw = SMax > 1 ? $clog2(SMax) : 1   // the batch index of a spike id
 ) (
   input  logic                    clk_i,
   input  logic                    rst_ni,
@@ -52,7 +54,7 @@ module snpu_spike_buf #(
   input  logic                    tb_i,
   input  logic [15:0]             win_i,
   input  logic [15:0]             bs_i,
-  input  logic [BMax-1:0][Pw-1:0] bl_i,
+  input  logic [SMax-1:0][Pw-1:0] bl_i,
   input  logic                    union_i,        // register the union this cycle
   input  logic [NCores-1:0]       q_en_i,         // per core: the (slot, sample) bits of
   input  logic [NCores-1:0][1:0]  q_seg_i,        // spike q_idx of segment q_seg
@@ -72,6 +74,15 @@ module snpu_spike_buf #(
   output logic [Sw-1:0]           neg2_o,
   output logic [Sw-1:0]           neg3_o
 );
+
+  // A time_batched spike id {slot, batch index, neuron} must fit the router's 16 bits: an
+  // elaboration error (Icarus 11 has no elaboration-time $error; Verilator builds the models).
+`ifndef __ICARUS__
+  if (Kw + BIw + Nw > 16) begin : g_id_check
+    $error("snpu_spike_buf: spike id {slot %0d, batch index %0d, neuron %0d bits} exceeds 16 bits",
+           Kw, BIw, Nw);
+  end
+`endif
 
   localparam int NIn  = WMax * MaxP;         // input words: slot * MaxP + p
   localparam int NSpk = WMax * MaxP * MaxL;  // layer words: (slot * MaxP + p) * MaxL + l
@@ -147,7 +158,7 @@ module snpu_spike_buf #(
     wp = '0;
     if (Windows && (union_i || q_en_i != '0)) begin
       for (int k = 0; k < 32'(win_i) && k < WMax; k++) begin
-        for (int j = 0; j < 32'(bs_i) && j < BMax; j++) begin
+        for (int j = 0; j < 32'(bs_i) && j < SMax; j++) begin
           if (32'(k) * 32'(bs_i) + 32'(j) < BMax) begin
             wv[Bw'(32'(k) * 32'(bs_i) + 32'(j))] = 1'b1;
             wk[Bw'(32'(k) * 32'(bs_i) + 32'(j))] = Kw'(k);
@@ -175,8 +186,8 @@ module snpu_spike_buf #(
       dp = p_i;
       dn = dlv_idx_i[c][Nw-1:0];
       if (tb) begin
-        dk = dlv_idx_i[c][Nw+Bw +: Kw];
-        dp = bl_i[dlv_idx_i[c][Nw +: Bw]];
+        dk = dlv_idx_i[c][Nw+BIw +: Kw];
+        dp = bl_i[dlv_idx_i[c][Nw +: BIw]];
       end
       da = spk_addr(dk, dp, lay_i);
     end

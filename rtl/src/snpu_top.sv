@@ -20,11 +20,12 @@ module snpu_top #(
   parameter int WDepth  = 16384,
   parameter int BDepth  = 256,
   parameter int VDepth  = 16384,
-  parameter int WMax    = 8,
-  parameter int BMax    = 32,
+  parameter int WMax    = 8,   // spike-buffer window slots: the largest window
+  parameter int SMax    = 8,   // samples of a time_batched batch (membrane file, sample list)
+  parameter int BMax    = 32,  // entries of the lane psum file: W · S <= BMax
   parameter int PuMax   = 1,   // neuron-update units per lane (time_batch.update_units)
   // 1: windows and the time_batched loop order (the windowed model); 0: the event model, built
-  // without them (WMax = BMax = 1) for programs without WIN (rtl/CMakeLists.txt).
+  // without them (WMax = SMax = BMax = 1) for programs without WIN (rtl/CMakeLists.txt).
   parameter bit Windows = 1'b1
 ) (
   input  logic        clk_i,
@@ -65,7 +66,7 @@ module snpu_top #(
   // Windows.
   logic                     tb;
   logic [15:0]              win, bs;
-  logic [BMax-1:0][Pw-1:0]  bl;
+  logic [SMax-1:0][Pw-1:0]  bl;
   logic [NCores-1:0]        q_en;
   logic [NCores-1:0][1:0]   q_seg;
   logic [NCores-1:0][15:0]  q_idx;
@@ -114,7 +115,7 @@ module snpu_top #(
 
   snpu_ctrl #(
     .NCores (NCores), .ELanes (ELanes), .NEts (NEts), .MaxP (MaxP), .MaxL (MaxL),
-    .MaxIn (MaxIn), .MaxCode (MaxCode), .VDepth (VDepth), .WMax (WMax), .BMax (BMax),
+    .MaxIn (MaxIn), .MaxCode (MaxCode), .VDepth (VDepth), .WMax (WMax), .SMax (SMax),
     .Windows (Windows)
   ) u_ctrl (
     .clk_i            (clk_i),
@@ -222,7 +223,7 @@ module snpu_top #(
 
   snpu_spike_buf #(
     .MaxP (MaxP), .MaxL (MaxL), .MaxIn (MaxIn), .MaxN (MaxN), .ELanes (ELanes),
-    .NCores (NCores), .WMax (WMax), .BMax (BMax), .Windows (Windows)
+    .NCores (NCores), .WMax (WMax), .SMax (SMax), .BMax (BMax), .Windows (Windows)
   ) u_spike_buf (
     .clk_i        (clk_i),
     .rst_ni       (rst_ni),
@@ -301,8 +302,8 @@ module snpu_top #(
                        (host_sel_i == SpWeight || host_sel_i == SpBias || host_sel_i == SpState);
     snpu_core #(
       .NLanes (NLanes), .MaxD (MaxD), .Sw (Sw), .NEts (NEts), .WDepth (WDepth),
-      .BDepth (BDepth), .VDepth (VDepth), .MaxP (MaxP), .MaxN (MaxN), .WMax (WMax), .BMax (BMax),
-      .PuMax (PuMax), .Windows (Windows)
+      .BDepth (BDepth), .VDepth (VDepth), .MaxP (MaxP), .MaxN (MaxN), .WMax (WMax), .SMax (SMax),
+      .BMax (BMax), .PuMax (PuMax), .Windows (Windows)
     ) u_core (
       .clk_i             (clk_i),
       .rst_ni            (rst_ni),

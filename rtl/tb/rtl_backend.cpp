@@ -146,8 +146,25 @@ RtlModel rtl_model_for(const isa::Program& p) {
 RtlLimits rtl_limits(RtlModel m) {
   using namespace params;
   const bool ev = m == RtlModel::EVENT;
-  return {kArch,  kNCores, kNLanes,  kELanes, kNEts,   kMaxD,   kMaxLinks, kMaxP,                   kMaxL,
-          kMaxIn, kMaxN,   kMaxCode, kWDepth, kBDepth, kVDepth, kCoverage, ev ? kEventWMax : kWMax, ev ? kEventBMax : kBMax,
+  return {kArch,
+          kNCores,
+          kNLanes,
+          kELanes,
+          kNEts,
+          ev ? kEventMaxD : kMaxD,
+          kMaxLinks,
+          kMaxP,
+          kMaxL,
+          kMaxIn,
+          kMaxN,
+          kMaxCode,
+          kWDepth,
+          kBDepth,
+          kVDepth,
+          kCoverage,
+          ev ? kEventWMax : kWMax,
+          ev ? kEventSMax : kSMax,
+          ev ? kEventBMax : kBMax,
           ev ? kEventPuMax : kPuMax};
 }
 
@@ -255,8 +272,8 @@ struct RtlBackend::Impl {
         nneed("layer thr_exp", n.layers[l].thr_exp, 63);
       }
       // Windows (docs/architecture.md, "time_batched in RTL"): W slots of the spike buffer; a
-      // time_batched batch of S <= min(B, packet.samples) samples keeps W·S psums and S
-      // membranes per lane.
+      // time_batched batch of S <= min(B, packet.samples) samples keeps S membranes (max_batch)
+      // and W·S psums (max_psum) per lane.
       for (size_t i = 0; i < n.code.size(); ++i) {
         const isa::Instr& in = n.code[i];
         if (in.op != isa::Op::WIN) continue;
@@ -267,7 +284,7 @@ struct RtlBackend::Impl {
         nneed(fmt::format("WIN batch min(B, packet.samples) (code word {})", i).c_str(), S,
               static_cast<uint64_t>(L.max_batch));
         nneed(fmt::format("WIN window x min(B, packet.samples) (code word {})", i).c_str(), uint64_t{in.a} * S,
-              static_cast<uint64_t>(L.max_batch));
+              static_cast<uint64_t>(L.max_psum));
       }
       if (n.consts.weight_bits > arch.weight_bits || n.consts.vmem_bits > arch.vmem_bits)
         fail("rtl: net {}: program needs weight_bits {} / vmem_bits {}, arch {} has {} / {}", k, n.consts.weight_bits,

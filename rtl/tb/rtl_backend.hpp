@@ -23,7 +23,7 @@ struct RtlOptions {
 
 // The two verilated builds of snpu_top (docs/architecture.md, "Two verilated models"): the
 // windowed model has the spike buffer's window slots, the lane files and the time_batched
-// sequencer; the event model is built without them (Windows = 0, WMax = BMax = 1), so the
+// sequencer; the event model is built without them (Windows = 0, WMax = SMax = BMax = 1), so the
 // event loop order pays nothing for windows.
 enum class RtlModel { EVENT, WINDOWED };
 const char* to_string(RtlModel m);
@@ -32,7 +32,7 @@ const char* to_string(RtlModel m);
 RtlModel rtl_model_for(const isa::Program& p);
 
 // The compiled-in maxima of a verilated model (rtl/CMakeLists.txt, SPIKENERF_RTL_ARCH); the
-// two models differ only in max_window and max_batch.
+// two models differ only in fifo_ring and the window maxima (max_window .. max_update_units).
 struct RtlLimits {
   std::string arch;
   int cores, lanes, enc_lanes, ets_lanes, fifo_ring, max_links;  // max_links: link registers per router path
@@ -40,7 +40,8 @@ struct RtlLimits {
   int weight_depth, bias_depth, vmem_depth;  // words per lane bank
   bool coverage;
   int max_window;  // spike-buffer slots: the largest WIN window
-  int max_batch;   // entries of the lane psum and membrane files: W · min(B, packet) and S bound
+  int max_batch;   // samples of a time_batched batch (SMax): min(B, packet.samples) bound
+  int max_psum;    // entries of the lane psum file (BMax): W · min(B, packet.samples) bound
   int max_update_units;  // neuron-update units per lane: time_batch.update_units
 
 };

@@ -32,7 +32,8 @@ arch::ArchSpec random_arch(uint64_t seed) {
   a.vmem_sram.banks = uni(1, 4);
   a.vmem_sram.width_bits = a.vmem_bits * uni(1, 8);
   a.weight_sram.ports = uni(1, 2);
-  a.spike_fifo.depth = uni(a.lanes_per_core, static_cast<uint32_t>(L.fifo_ring));
+  // Within the FIFO ring of both models (the windowed model's is larger, rtl/CMakeLists.txt).
+  a.spike_fifo.depth = uni(a.lanes_per_core, static_cast<uint32_t>(rtl::rtl_limits(rtl::RtlModel::EVENT).fifo_ring));
   const arch::Topology topo[3] = {arch::Topology::CROSSBAR, arch::Topology::RING, arch::Topology::MESH};
   a.router.topology = topo[uni(0, 2)];
   a.router.hop_cycles = uni(1, 2);
@@ -155,12 +156,21 @@ CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool e
   std::mt19937_64 g(seed ^ 0xA5A5A5A5u);
   isa::RandomProgramOptions po;
   po.max_width = 40;
-  po.max_T = 10;
+  // Windowed cases: T up to 20, so a phase can fill a window of more than 8 steps (the slot's
+  // fourth bit of a spike id, docs/architecture.md "time_batched in RTL").
+  po.max_T = windowed ? 20 : 10;
   isa::Program prog = isa::random_program(seed, po);
   uint32_t window = 1, batch = 1;
   if (windowed) {
+    // W up to the windowed model's slots, B up to its samples per batch, W · B within its
+    // psum file (a larger W is cut to fit B).
+    const rtl::RtlLimits WL = rtl::rtl_limits(rtl::RtlModel::WINDOWED);
     std::mt19937_64 gs(seed * 0x2545F4914F6CDD1Dull);
-    isa::LoopSchedule s = isa::random_schedule(gs, prog, 5, 4);
+    isa::LoopSchedule s = isa::random_schedule(gs, prog, static_cast<uint32_t>(WL.max_window),
+                                               static_cast<uint32_t>(WL.max_batch));
+    s.window = std::min(s.window, static_cast<uint32_t>(WL.max_psum) / s.batch);
+    const uint32_t T = prog.meta.at("T").get<uint32_t>(), t_temp = prog.meta.at("t_temp").get<uint32_t>();
+    res.steps = std::min(s.window, std::max(t_temp, T - t_temp));
     const size_t L = prog.nets[0].layers.size();
     if (event_only) {
       for (const auto& n : prog.nets)
@@ -205,6 +215,7 @@ CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool e
   const int spr = 1 + static_cast<int>(g() % 6);
   const sim::FixedBatch fb = sim::quantize_inputs(sim::random_batch(seed, prog, net, rays, spr), prog);
   res.samples = static_cast<size_t>(fb.n_samples());
+  if (windowed) res.batch_samples = std::min<uint32_t>({batch, a.packet.samples, static_cast<uint32_t>(fb.n_samples())});
 
   compare_backends(prog, a, fb, with_systemc, res);
   return res;

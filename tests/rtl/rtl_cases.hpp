@@ -26,6 +26,8 @@ struct CaseResult {
   std::string windowed;          // run_windowed_case: "W=.. B=.. orders=.."
   bool time_batched = false;     // the schedule has a time_batched layer
   uint32_t parallel_steps = 1, update_units = 1;  // the arch's P and Pu (time_batched dataflow when > 1)
+  uint32_t steps = 0;          // windowed: the longest window the program runs (W cut to an ETS phase)
+  uint32_t batch_samples = 0;  // windowed: the most samples a batch can hold, min(B, packet, samples)
   std::vector<std::string> mismatches;  // empty: bit-identical to golden, cycles as systemc
 };
 

@@ -64,6 +64,7 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
 void windowed_regression(bool event_only, uint64_t want) {
   want = env_u64("RTL_REGRESS_WINDOWED", want);
   uint64_t cases = 0, failed = 0, tb = 0, on_windowed = 0, parallel = 0, units = 0, seed = 1;
+  uint64_t long_windows = 0, wide_batches = 0;  // > 8 steps (4 slot bits), > 4 samples (3 batch-index bits)
   for (; cases < want; ++seed) {
     const CaseResult r = run_windowed_case(seed, event_only);
     if (r.samples == 0) continue;  // skipped
@@ -72,6 +73,8 @@ void windowed_regression(bool event_only, uint64_t want) {
     on_windowed += r.rtl_model == rtl::RtlModel::WINDOWED;
     parallel += r.parallel_steps > 1;
     units += r.update_units > 1;
+    long_windows += r.steps > 8;
+    wide_batches += r.time_batched && r.batch_samples > 4;
     if (!r.mismatches.empty()) {
       ++failed;
       std::string all;
@@ -81,17 +84,21 @@ void windowed_regression(bool event_only, uint64_t want) {
     }
   }
   std::printf("windowed rtl regression: %llu cases (seeds 1..%llu, %llu on the windowed model), %llu with "
-              "time_batched layers, %llu with parallel steps (%llu with update units), %llu mismatching\n",
+              "time_batched layers, %llu with parallel steps (%llu with update units), %llu with windows of "
+              "more than 8 steps, %llu time_batched with batches of more than 4 samples, %llu mismatching\n",
               static_cast<unsigned long long>(cases), static_cast<unsigned long long>(seed - 1),
               static_cast<unsigned long long>(on_windowed), static_cast<unsigned long long>(tb),
               static_cast<unsigned long long>(parallel), static_cast<unsigned long long>(units),
+              static_cast<unsigned long long>(long_windows), static_cast<unsigned long long>(wide_batches),
               static_cast<unsigned long long>(failed));
   EXPECT_EQ(failed, 0u);
   EXPECT_EQ(on_windowed, cases);  // every program with WIN: the windowed model
+  EXPECT_GE(long_windows, want / 10);  // the spike id's slot field in full (WMax = 16)
   if (!event_only) {
     EXPECT_GE(tb, want / 2);
     EXPECT_GE(parallel, want / 3);  // P > 1 (docs/architecture.md, "Parallel steps")
     EXPECT_GE(units, want / 8);     // Pu > 1
+    EXPECT_GE(wide_batches, want / 10);  // the batch-index field in full (SMax = 8)
   }
 }
 

@@ -399,6 +399,45 @@ TEST(RtlMachine, RefusesAWindowAboveTheModelsSlots) {
   EXPECT_NO_THROW(rtl::RtlBackend(isa::reschedule(ev, s), small_arch(), no_hash()));
 }
 
+// A batch of more samples than the windowed model's membrane file (max_batch, SMax) and a
+// window x batch beyond its psum file (max_psum, BMax) are refused, each in one line naming the
+// field; the largest of each that fits runs.
+TEST(RtlMachine, RefusesABatchAboveTheModelsSamplesAndPsums) {
+  const rtl::RtlLimits L = rtl::rtl_limits(rtl::RtlModel::WINDOWED);
+  isa::RandomProgramOptions one;
+  one.nets = 1;
+  const isa::Program ev = isa::random_program(3, one);
+  const auto refused = [&](uint32_t window, uint32_t batch) -> std::string {
+    isa::LoopSchedule s;
+    s.window = window;
+    s.batch = batch;
+    try {
+      rtl::RtlBackend r(isa::reschedule(ev, s), small_arch(), no_hash());
+    } catch (const Error& e) {
+      const std::string m = e.what();
+      EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+      return m;
+    }
+    return "";
+  };
+  ASSERT_GE(small_arch().packet.samples, static_cast<uint32_t>(L.max_batch) + 1);
+  const uint32_t smax = static_cast<uint32_t>(L.max_batch);
+  std::string m = refused(1, smax + 1);
+  EXPECT_NE(m.find("WIN batch min(B, packet.samples) (code word "), std::string::npos) << m;
+  EXPECT_NE(m.find(") = " + std::to_string(smax + 1) + " exceeds the verilated model's " + std::to_string(smax)),
+            std::string::npos)
+      << "a batch of " << smax + 1 << " samples: '" << m << "'";
+  EXPECT_EQ(refused(1, smax), "");
+  const uint32_t w = static_cast<uint32_t>(L.max_psum) / smax;  // W · S = max_psum
+  EXPECT_EQ(refused(w, smax), "");
+  m = refused(w + 1, smax);
+  EXPECT_NE(m.find("WIN window x min(B, packet.samples) (code word "), std::string::npos) << m;
+  EXPECT_NE(m.find(") = " + std::to_string((w + 1) * smax) + " exceeds the verilated model's " +
+                   std::to_string(L.max_psum)),
+            std::string::npos)
+      << "a window of " << w + 1 << " x " << smax << " samples: '" << m << "'";
+}
+
 // docs/architecture.md, "Parallel steps": the windowed model runs any P and up to its
 // max_update_units update units per lane; one more is refused in one line naming the field,
 // and the same program on the same arch with one unit fewer runs. A program without WIN runs
@@ -414,7 +453,9 @@ TEST(RtlMachine, RefusesMoreUpdateUnitsThanTheModelHas) {
   const isa::Program ev = isa::random_program(3, one);
   const isa::Program p = isa::reschedule(ev, s);
   arch::ArchSpec a = small_arch();
-  a.lanes_per_core = std::min<uint32_t>(a.lanes_per_core, static_cast<uint32_t>(rtl::rtl_limits().fifo_ring) / (units + 1));
+  // The FIFO takes lanes · Pu ids and fits both models' rings (the program without WIN runs on the event model).
+  a.lanes_per_core = std::min<uint32_t>(a.lanes_per_core,
+                                        static_cast<uint32_t>(rtl::rtl_limits(rtl::RtlModel::EVENT).fifo_ring) / (units + 1));
   a.dataflow = arch::Dataflow::TIME_BATCHED;
   a.time_batch = {2, units + 1, 2 * (units + 1), uint64_t{1} << 20, 2, units + 1};
   a.spike_fifo.depth = std::max(a.spike_fifo.depth, (units + 1) * a.lanes_per_core);
