@@ -385,7 +385,8 @@ module snpu_core #(
             push    = 1'b1;
             fired_n = fired_q + 16'($countones(push_fire));
             if (!last_chunk) k_n = k_q + 16'd1;
-            st_n   = last_chunk ? tail : CsChunk;
+            if (last_chunk) st_n = tail;  // if/else: Icarus rejects a ?: of enum values
+            else st_n = CsChunk;
             last_o = step_over;
           end else begin
             st_n    = CsStall;
@@ -474,7 +475,8 @@ module snpu_core #(
         tr_d.s = tr_q.s + 16'd1;
         if (tr_q.s + 16'd1 >= bs_i) begin
           if (!last_chunk) k_n = k_q + 16'd1;
-          st_n   = last_chunk ? tail : TbBias;
+          if (last_chunk) st_n = tail;
+          else st_n = TbBias;
           last_o = step_over;
         end
       end
@@ -489,6 +491,10 @@ module snpu_core #(
   // the spike buffer read it): which macro access, which psum entry, whether the scanner runs.
   logic [BMax-1:0] tb_left;  // the row's adds after this one
   logic [31:0]     tg_k, tg_s, tg_g, tg_p, tg_e;  // the add's first (step, sample), its group's first step, P', an entry
+  logic [63:0]     pend64;  // the pending entries, zero-extended for ffs64
+  logic [5:0]      pend_ffs;  // its first set bit (the upper bits unused when BMax < 64)
+  logic            unused_ffs;
+  assign unused_ffs = ^pend_ffs;
   always_comb begin
     tb_clr   = Windows && st_q == TbBias;
     tb_ld    = Windows && st_q == TbLoad;
@@ -501,11 +507,15 @@ module snpu_core #(
     tb_grp   = '0;
     {tg_k, tg_s, tg_g, tg_p, tg_e} = '0;
     tb_left  = cur_pend;
+    pend64   = '0;
+    pend_ffs = '0;
     if (tb_add) begin
       // The first pending entry u = k * S + s names the (sample s, group k / P') whose pending
       // steps this cycle's P' adders take (P' = min(P, window); entry k * S + s is in bank
       // k mod P', so the group's entries are in distinct banks).
-      tb_u = Bw'(snpu_pkg::ffs64(64'(cur_pend)));
+      pend64[BMax-1:0] = cur_pend;  // BMax <= 64 (Icarus rejects the size cast 64'(cur_pend))
+      pend_ffs = snpu_pkg::ffs64(pend64);  // Icarus: no cast of a package function's result
+      tb_u = Bw'(pend_ffs);
       tg_p = 32'(par_i) < 32'(win_i) ? 32'(par_i) : 32'(win_i);
       if (tg_p == 32'd0) tg_p = 32'd1;
       tg_k = '0;
@@ -543,7 +553,8 @@ module snpu_core #(
       sdrain_d = '0;
       fired_d  = '0;
       if (m_i != 16'd0) begin
-        st_d = tb ? TbBias : CsChunk;
+        if (tb) st_d = TbBias;
+        else st_d = CsChunk;
       end else begin
         st_d = CsIdle;
       end
