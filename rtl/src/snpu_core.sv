@@ -30,14 +30,16 @@ module snpu_core #(
   parameter int VDepth  = 1024,
   parameter int MaxP    = 64,
   parameter int MaxN    = 64,
-  parameter int WMax    = 8,
-  parameter int BMax    = 32,
+  parameter int WMax    = 8,     // window slots
+  parameter int SMax    = 8,     // samples of a batch: the membrane file's entries
+  parameter int BMax    = 32,    // the psum file's entries: W · S <= BMax
   parameter int PuMax   = 1,     // neuron-update units per lane (time_batch.update_units <= PuMax)
   parameter bit Windows = 1'b1,  // 0: the event model, without the time_batched sequencer and files
   localparam int Pw  = $clog2(MaxP),
   localparam int Nw  = $clog2(MaxN),
   localparam int Kw  = WMax > 1 ? $clog2(WMax) : 1,
   localparam int Bw  = BMax > 1 ? $clog2(BMax) : 1,
+  localparam int BIw = SMax > 1 ? $clog2(SMax) : 1,  // a sample of the batch
   localparam int WAw = $clog2(WDepth),
   localparam int BAw = $clog2(BDepth),
   localparam int VAw = $clog2(VDepth)
@@ -69,7 +71,7 @@ module snpu_core #(
   input  logic                      tb_i,
   input  logic [15:0]               win_i,
   input  logic [15:0]               bs_i,
-  input  logic [BMax-1:0][Pw-1:0]   bl_i,
+  input  logic [SMax-1:0][Pw-1:0]   bl_i,
   input  logic [15:0]               par_i,          // time_batch.parallel_steps P (>= 1)
   input  logic [15:0]               upd_i,          // time_batch.update_units Pu (1..PuMax)
   // The (step, sample) bits of the row being loaded (the spike buffer, one cycle after the
@@ -241,7 +243,7 @@ module snpu_core #(
     end
   end
   assign baddr = BAw'(bbase_i + 32'(k_q));
-  assign tb_p  = bl_i[tr_q.s[Bw-1:0]];
+  assign tb_p  = bl_i[tr_q.s[BIw-1:0]];
   assign vaddr = VAw'(vbase_i + (tb ? 32'(tb_p) : 32'(p_i)) * 32'(chunks0_i) + 32'(k_q));
   assign upd_u = 16'(32'(tr_q.uk) * 32'(bs_i) + 32'(tr_q.us));
   logic [15:0] n_uact;  // how many
@@ -274,7 +276,7 @@ module snpu_core #(
       for (int i = 0; i < PuMax; i++) begin
         for (int n = 0; n < NLanes; n++) begin
           push_idx[i*NLanes + n] = first + 16'(n);
-          if (tb) push_idx[i*NLanes + n] = 16'({Kw'(tr_q.uk), Bw'(32'(tr_q.us) + 32'(i)), Nw'(first + 16'(n))});
+          if (tb) push_idx[i*NLanes + n] = 16'({Kw'(tr_q.uk), BIw'(32'(tr_q.us) + 32'(i)), Nw'(first + 16'(n))});
         end
       end
     end
@@ -383,7 +385,8 @@ module snpu_core #(
             push    = 1'b1;
             fired_n = fired_q + 16'($countones(push_fire));
             if (!last_chunk) k_n = k_q + 16'd1;
-            st_n   = last_chunk ? tail : CsChunk;
+            if (last_chunk) st_n = tail;  // if/else: Icarus rejects a ?: of enum values
+            else st_n = CsChunk;
             last_o = step_over;
           end else begin
             st_n    = CsStall;
@@ -472,7 +475,8 @@ module snpu_core #(
         tr_d.s = tr_q.s + 16'd1;
         if (tr_q.s + 16'd1 >= bs_i) begin
           if (!last_chunk) k_n = k_q + 16'd1;
-          st_n   = last_chunk ? tail : TbBias;
+          if (last_chunk) st_n = tail;
+          else st_n = TbBias;
           last_o = step_over;
         end
       end
@@ -487,6 +491,10 @@ module snpu_core #(
   // the spike buffer read it): which macro access, which psum entry, whether the scanner runs.
   logic [BMax-1:0] tb_left;  // the row's adds after this one
   logic [31:0]     tg_k, tg_s, tg_g, tg_p, tg_e;  // the add's first (step, sample), its group's first step, P', an entry
+  logic [63:0]     pend64;  // the pending entries, zero-extended for ffs64
+  logic [5:0]      pend_ffs;  // its first set bit (the upper bits unused when BMax < 64)
+  logic            unused_ffs;
+  assign unused_ffs = ^pend_ffs;
   always_comb begin
     tb_clr   = Windows && st_q == TbBias;
     tb_ld    = Windows && st_q == TbLoad;
@@ -499,11 +507,15 @@ module snpu_core #(
     tb_grp   = '0;
     {tg_k, tg_s, tg_g, tg_p, tg_e} = '0;
     tb_left  = cur_pend;
+    pend64   = '0;
+    pend_ffs = '0;
     if (tb_add) begin
       // The first pending entry u = k * S + s names the (sample s, group k / P') whose pending
       // steps this cycle's P' adders take (P' = min(P, window); entry k * S + s is in bank
       // k mod P', so the group's entries are in distinct banks).
-      tb_u = Bw'(snpu_pkg::ffs64(64'(cur_pend)));
+      pend64[BMax-1:0] = cur_pend;  // BMax <= 64 (Icarus rejects the size cast 64'(cur_pend))
+      pend_ffs = snpu_pkg::ffs64(pend64);  // Icarus: no cast of a package function's result
+      tb_u = Bw'(pend_ffs);
       tg_p = 32'(par_i) < 32'(win_i) ? 32'(par_i) : 32'(win_i);
       if (tg_p == 32'd0) tg_p = 32'd1;
       tg_k = '0;
@@ -541,7 +553,8 @@ module snpu_core #(
       sdrain_d = '0;
       fired_d  = '0;
       if (m_i != 16'd0) begin
-        st_d = tb ? TbBias : CsChunk;
+        if (tb) st_d = TbBias;
+        else st_d = CsChunk;
       end else begin
         st_d = CsIdle;
       end
@@ -718,7 +731,7 @@ module snpu_core #(
   );
 
   // time_batched lane state (docs/architecture.md, "Dataflows" and "Parallel steps"), two
-  // register files whose row holds a word per lane: the membrane file (BMax entries: sample s
+  // register files whose row holds a word per lane: the membrane file (SMax entries: sample s
   // of the batch; Pu update units read and write Pu entries of it per cycle) and the psum file
   // (BMax entries: (step, sample) k * S + s, flash-cleared per chunk through its valid bits;
   // banked by k mod P', so an add cycle's P' entries, one (sample, group), are written by P'
@@ -729,14 +742,13 @@ module snpu_core #(
   logic [PuMax-1:0][NLanes*32-1:0] p_rd;         // and its psums
 
   if (Windows) begin : g_files
-    logic [NLanes*48-1:0] mf_q [BMax];
+    logic [NLanes*48-1:0] mf_q [SMax];
     logic [NLanes*32-1:0] pf_q [BMax];
     logic [BMax-1:0]      pv_q;
 
-    for (genvar u = 0; u < BMax; u++) begin : g_entry
+    for (genvar u = 0; u < SMax; u++) begin : g_mentry
       logic                 m_we;
       logic [NLanes*48-1:0] m_wd;
-      logic [NLanes*32-1:0] p_wd;
       always_comb begin
         m_we = tb_ld && 32'(tr_q.s) == u;
         m_wd = v_row;
@@ -746,6 +758,15 @@ module snpu_core #(
             m_wd = vn_rd[i];
           end
         end
+      end
+      always_ff @(posedge clk_i) begin
+        if (m_we) mf_q[u] <= m_wd;
+      end
+    end
+
+    for (genvar u = 0; u < BMax; u++) begin : g_entry
+      logic [NLanes*32-1:0] p_wd;
+      always_comb begin
         for (int n = 0; n < NLanes; n++) begin
           logic [31:0] old;
           old = pv_q[u] ? pf_q[u][n*32 +: 32] : 32'd0;
@@ -754,7 +775,6 @@ module snpu_core #(
         end
       end
       always_ff @(posedge clk_i) begin
-        if (m_we) mf_q[u] <= m_wd;
         if (tb_grp[u]) pf_q[u] <= p_wd;
       end
     end
@@ -766,11 +786,12 @@ module snpu_core #(
     end
 
     always_comb begin
-      m_row = tb_wb ? mf_q[tr_q.s[Bw-1:0]] : '0;
+      m_row = tb_wb ? mf_q[tr_q.s[BIw-1:0]] : '0;
       for (int i = 0; i < PuMax; i++) begin
-        logic [Bw-1:0] pe, me;
+        logic [Bw-1:0]  pe;
+        logic [BIw-1:0] me;
         pe = Bw'(32'(upd_u) + 32'(i));
-        me = Bw'(32'(tr_q.us) + 32'(i));
+        me = BIw'(32'(tr_q.us) + 32'(i));
         m_rd[i] = uact[i] ? mf_q[me] : '0;
         p_rd[i] = (uact[i] && pv_q[pe]) ? pf_q[pe] : '0;
       end
