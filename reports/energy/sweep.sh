@@ -47,17 +47,30 @@ SC_POINTS=(
   "sc_large_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large"
   "sc_large_ptb_crop_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large_ptb"
 )
+# Acceptance 2 like for like: today's demo point and the best point, the whole 100x100 view
+# through systemc (bit-exact against golden), into reports/energy/fullframe (not read by
+# `spikenerf report`: the records there are the crop's and the dataflow model's). About 10 min
+# for a T = 256 point on `default`, 1-3 min for a parallel-steps one.
+FF_POINTS=(
+  "ff_default_today|spheres|--T 256 --t-temp 16|default"
+  "ff_large_today|spheres|--T 256 --t-temp 16|large"
+  "ff_default_ptb_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|default_ptb"
+  "ff_large_ptb_tandem_direct3_T32_ets16|spheres_qcfs32_tandem_direct3|--T 32 --t-temp 16 --coding deterministic --seed 0 --input-layer direct|large_ptb"
+)
 want=("$@")
-for p in "${POINTS[@]}" "${SC_POINTS[@]}"; do
+for p in "${POINTS[@]}" "${SC_POINTS[@]}" "${FF_POINTS[@]}"; do
   IFS='|' read -r name model conv arch ann_arch <<< "$p"
   if [ ${#want[@]} -gt 0 ] && [[ ! " ${want[*]} " == *" $name "* ]]; then continue; fi
   out=$IN/$name.json
+  [[ $name == ff_* ]] && { mkdir -p "$IN/../fullframe"; out=$IN/../fullframe/$name.json; }
   if [ -s "$out" ] && [ -z "${FORCE:-}" ]; then echo "sweep: $name kept"; continue; fi
   key=$(echo "$model $conv" | md5sum | cut -c1-8)
   snn=$WORK/$key.snn.safetensors prog=$WORK/${name#golden_}.snp
   be=golden flags=(--views 0 --packet-rays 16 --threads "$THREADS" $G)
   if [[ $name == sc_* ]]; then
     prog=$WORK/$name.snp be=systemc flags=(--views 0 --crop 48,48,4,4 --packet-rays 8 --compare-golden)
+  elif [[ $name == ff_* ]]; then
+    prog=$WORK/$name.snp be=systemc flags=(--views 0 --packet-rays 8 --compare-golden)
   fi
   # shellcheck disable=SC2086
   [ -s "$snn" ] || "$BIN" convert --model "$M/$model.safetensors" --data "$DATA" --out "$snn" $conv --calib-rays 512 \
@@ -69,6 +82,6 @@ for p in "${POINTS[@]}" "${SC_POINTS[@]}"; do
   nice -n 10 "$BIN" render --backend "$be" --program "$prog" --ann "$M/$model.safetensors" --arch "$arch" \
       --ann-arch "${ann_arch:-iso}" --data "$DATA" --split test "${flags[@]}" --report "$out.tmp" --no-images --quiet
   mv "$out.tmp" "$out"
-  [[ $name == sc_* ]] && { echo "sweep: $name done in $(( $(date +%s) - s0 )) s"; continue; }
+  [[ $name == sc_* || $name == ff_* ]] && { echo "sweep: $name done in $(( $(date +%s) - s0 )) s"; continue; }
   echo "sweep: $name done in $(( $(date +%s) - s0 )) s: $(/usr/bin/python3 -c "import json,sys;j=json.load(open('$out'));d=j['dataflow_model'];print('PSNR',round(j['psnr_db'],3),'ANN',round(j['ann']['psnr_db'],3),'event',round(d['event']['ratio_ann_over_snn'],4),'best',round(d['best']['ratio_ann_over_snn'],4))")"
 done
