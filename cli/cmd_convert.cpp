@@ -89,6 +89,7 @@ struct Flags {
   bool no_custom_norm = false;
   bool bias_shift = false;
   std::string input_layer = "spiking";
+  std::string neuron;  // empty: the model's tandem neuron if it records one, else if
 };
 
 Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibrate λ, normalise, write the SNN file)",
@@ -122,6 +123,11 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                                "host as MACs on the analog γ(x) and the encoder codes its current (issue 13)")
                     ->check(CLI::IsMember({"spiking", "direct"}))
                     ->capture_default_str();
+                sub.add_option("--neuron", f->neuron,
+                               "if (paper: reset by subtraction, +1 spikes) or signed: an IF neuron that also fires −1 "
+                               "while its count is positive and v < 0, taking back an early spike; reference backend "
+                               "only (issue 13). Default: what a tandem fine-tune recorded (train --neuron), else if")
+                    ->check(CLI::IsMember({"if", "signed"}));
                 sub.add_option("--calib-rays", f->rays, "random training rays for calibration")->capture_default_str();
                 sub.add_option("--calib-samples", f->max_samples, "at most this many samples per network")
                     ->capture_default_str();
@@ -146,6 +152,7 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                   ir::SnnModel snn;
                   if (!F.onnx.empty()) {
                     if (spec.direct_input) fail("convert: --input-layer direct needs --model (not --onnx)");
+                    spec.signed_spikes = F.neuron == "signed";
                     const auto m = onnx_settings(F.model, F.pe, F.near, F.far, F.n_coarse, F.black_bkgd);
                     snn = convert_onnx(F.onnx, m, F.data, F.downscale, F.rays, F.max_samples, F.calib_seed, spec);
                     if (!F.model.empty()) snn.meta["settings_model"] = F.model;
@@ -158,6 +165,16 @@ Registrar reg("convert", "convert a trained ANN into a Spiking-NeRF SNN (calibra
                       fmt::print("{}: QCFS model (L = {}): λ = the trained QCFS λ, V_th/2 start as the bias shift "
                                  "(--lambda and --bias-shift are implied)\n",
                                  F.model, ann.coarse.cfg.levels);
+                    std::string neuron = F.neuron;
+                    if (neuron.empty()) {
+                      const auto& p = ann.provenance;
+                      neuron = p.is_object() && p.contains("tandem") && p["tandem"].is_object() && p["tandem"].contains("neuron") &&
+                                           p["tandem"]["neuron"].is_string()
+                                   ? p["tandem"]["neuron"].get<std::string>()
+                                   : "if";
+                      if (neuron == "signed") fmt::print("{}: tuned with signed neurons (train --neuron signed): --neuron signed\n", F.model);
+                    }
+                    spec.signed_spikes = neuron == "signed";
                     const auto calib = passes::calibration_inputs(ann, F.data, F.downscale, F.rays, F.max_samples, F.calib_seed);
                     passes::ConvertStats st;
                     snn = passes::convert(ann, calib, spec, &st);

@@ -54,6 +54,8 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
       ->capture_default_str()->check(CLI::IsMember({"deterministic", "poisson"}));
   sub.add_option("--input-layer", sp->input_layer, "with --tandem-T: spiking (encoder spikes) or direct (analog first layer), as convert --input-layer")
       ->capture_default_str()->check(CLI::IsMember({"spiking", "direct"}));
+  sub.add_option("--neuron", sp->neuron, "with --tandem-T: if (paper) or signed (IF that may fire -1 to take back a spike), as convert --neuron; recorded, so convert picks it up")
+      ->capture_default_str()->check(CLI::IsMember({"if", "signed"}));
   sub.add_option("--tandem-ann-weight", sp->tandem_ann_weight, "with --tandem-T: add the QCFS ANN's own loss with this weight (0: the SNN's loss only)")
       ->capture_default_str()->check(CLI::NonNegativeNumber);
   sub.add_option("--init", sp->init, "fine-tune: start from this model's weights and occupancy grid (fresh optimiser, iteration 0)");
@@ -87,8 +89,8 @@ Registrar reg("train", "train a NeRF MLP (with TCL and an occupancy grid) and wr
     if (s.act == "qcfs") cl += fmt::format(" --levels {} --lambda-init-pct {}", s.levels, s.lambda_init_pct);
     if (s.lambda_init_rays != train::TrainSpec{}.lambda_init_rays) cl += fmt::format(" --lambda-init-rays {}", s.lambda_init_rays);
     if (s.tandem_T > 0)
-      cl += fmt::format(" --tandem-T {} --coding {} --input-layer {} --tandem-ann-weight {}", s.tandem_T, s.coding,
-                        s.input_layer, s.tandem_ann_weight);
+      cl += fmt::format(" --tandem-T {} --coding {} --input-layer {} --neuron {} --tandem-ann-weight {}", s.tandem_T,
+                        s.coding, s.input_layer, s.neuron, s.tandem_ann_weight);
     s.command_line = cl;
     const auto data_ = train::load_train_data(*data, *downscale, s.eval_test);
     const auto r = train::train(data_, s);

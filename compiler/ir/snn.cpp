@@ -15,6 +15,10 @@ namespace {
 
 constexpr const char* kFormat = "spikenerf.snn";
 constexpr int kVersion = 1;
+// Version 2: a layer may carry "neuron": "signed" (issue 13). Files without signed layers are
+// still written as version 1, so every reader of version 1 keeps reading them; a version-1
+// reader refuses a version-2 file instead of running signed layers as IF.
+constexpr int kVersionSigned = 2;
 constexpr int kMaxSegments = 4;  // docs/isa.md: a layer descriptor has up to 4 source segments
 constexpr int kMaxT = 8191;      // SETT holds 13-bit step numbers
 
@@ -100,6 +104,7 @@ void verify(const SnnNetwork& n, const std::string& where) {
     if (!L.W.allFinite()) fail("{}: W has a non-finite entry", at);
     if (!L.b.allFinite()) fail("{}: b has a non-finite entry", at);
     if (!finite_positive(L.lambda)) fail("{}: lambda = {} (expected finite and > 0)", at, L.lambda);
+    if (L.signed_spikes && L.kind != SnnLayerKind::IF) fail("{}: signed spikes on an OUT layer (expected IF)", at);
   }
   const auto out_ok = [&](int layer, int neuron, int width, const char* what) {
     if (layer < 0 || layer >= static_cast<int>(n.layers.size()))
@@ -121,6 +126,7 @@ nlohmann::json layer_json(const SnnLayer& L) {
   lj["src"] = nlohmann::json::array();
   for (const auto& s : L.src)
     lj["src"].push_back({{"src", src_name(s.src)}, {"layer", s.layer}, {"begin", s.begin}, {"n", s.n}, {"rule", s.rule}});
+  if (L.signed_spikes) lj["neuron"] = "signed";
   return lj;
 }
 
@@ -180,6 +186,11 @@ SnnLayer layer_from_json(const nlohmann::json& lj, const safetensors::File& f, c
   else fail("{}: field 'kind' = '{}' (expected IF or OUT)", la, kind);
   L.n_out = get_int(lj, "n_out", la);
   L.lambda = get_num(lj, "lambda", la);
+  if (lj.contains("neuron")) {
+    const auto neuron = get_str(lj, "neuron", la);
+    if (neuron != "signed") fail("{}: field 'neuron' = '{}' (expected signed, or no field for IF)", la, neuron);
+    L.signed_spikes = true;
+  }
   const auto& src = get_arr(lj, "src", la);
   for (size_t s = 0; s < src.size(); ++s) {
     const std::string sa = fmt::format("{}.src[{}]", la, s);
@@ -253,13 +264,21 @@ void verify_model(const SnnModel& m, const std::string& at) {
   if (!std::isfinite(m.tau) || m.tau < 0) fail("{}: tau = {} (expected finite and >= 0)", at, m.tau);
 }
 
+bool has_signed(const SnnModel& m) {
+  for (const auto& n : m.nets)
+    for (const auto& L : n.layers)
+      if (L.signed_spikes) return true;
+  return false;
+}
+
 }  // namespace
 
 void save_snn(const std::string& path, const SnnModel& m) {
   verify_model(m, path);
+  const int version = has_signed(m) ? kVersionSigned : kVersion;
   safetensors::File f;
   nlohmann::json j;
-  j["version"] = kVersion;
+  j["version"] = version;
   j["T"] = m.T;
   j["t_temp"] = m.t_temp;
   j["coding"] = m.coding;
@@ -287,7 +306,7 @@ void save_snn(const std::string& path, const SnnModel& m) {
     }
   }
   f.metadata["format"] = kFormat;
-  f.metadata["version"] = std::to_string(kVersion);
+  f.metadata["version"] = std::to_string(version);
   f.metadata["snn"] = j.dump();
   safetensors::write(path, f);
 }
@@ -301,8 +320,9 @@ SnnModel load_snn(const std::string& path) {
   };
   if (meta_at("format") != kFormat)
     fail("{}: __metadata__ format = '{}' (expected {})", path, meta_at("format"), kFormat);
-  if (meta_at("version") != std::to_string(kVersion))
-    fail("{}: __metadata__ version = '{}' (expected {})", path, meta_at("version"), kVersion);
+  const std::string& ver = meta_at("version");
+  if (ver != std::to_string(kVersion) && ver != std::to_string(kVersionSigned))
+    fail("{}: __metadata__ version = '{}' (expected {} or {})", path, ver, kVersion, kVersionSigned);
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(meta_at("snn"));
@@ -310,7 +330,7 @@ SnnModel load_snn(const std::string& path) {
     fail("{}: __metadata__ snn is not valid JSON: {}", path, e.what());
   }
   const std::string at = path + ": metadata";
-  if (get_int(j, "version", at) != kVersion) fail("{}: version (expected {})", at, kVersion);
+  if (std::to_string(get_int(j, "version", at)) != ver) fail("{}: version (expected {}, as __metadata__)", at, ver);
   SnnModel m;
   m.T = get_int(j, "T", at);
   m.t_temp = get_int(j, "t_temp", at);
@@ -324,6 +344,9 @@ SnnModel load_snn(const std::string& path) {
   const auto& nets = get_arr(j, "nets", at);
   for (size_t k = 0; k < nets.size(); ++k) m.nets.push_back(net_from_json(nets[k], f, k, path, used));
   verify_model(m, at);
+  if (has_signed(m) != (ver == std::to_string(kVersionSigned)))
+    fail("{}: version {} with{} signed layers (version {} is the one with them)", at, ver, has_signed(m) ? "" : "out",
+         kVersionSigned);
   for (const auto& [name, t] : f.tensors)
     if (!used.count(name)) fail("{}: unexpected tensor '{}' (not named by the metadata)", path, name);
   return m;

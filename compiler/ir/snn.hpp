@@ -38,6 +38,10 @@ struct SnnLayer {
   MatrixXd W;              // fan_in × n_out, rows in segment order (row-major by presynaptic)
   Eigen::VectorXd b;       // n_out, threshold units (V_th = 1)
   double lambda = 1.0;     // λ_l of this layer (IF), 1 for OUT
+  // Issue 13, `convert --neuron signed` (IF only): besides +1 at v ≥ 1 the neuron fires −1 when
+  // v < 0 while its net count is > 0 (v += 1), taking back an early spike (docs/numerics.md
+  // "Signed spikes"). Runs on the reference backend only; the ISA has no signed layer spikes.
+  bool signed_spikes = false;
   int fan_in() const;
 };
 

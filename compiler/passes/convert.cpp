@@ -145,6 +145,8 @@ ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& c
     out.nets.push_back(convert_network(g, cal, spec.custom_norm));
     if (spec.bias_shift) shift_biases(out.nets.back(), spec.T);
     if (spec.direct_input) make_direct_input(out.nets.back());
+    if (spec.signed_spikes)
+      for (auto& L : out.nets.back().layers) L.signed_spikes = L.kind == ir::SnnLayerKind::IF;
     st.calib.push_back(cal);
     st.ann_macs.push_back(ann_macs_per_sample(*nets[k]));
     st.snn_synapses.push_back(graph_macs_per_sample(out.nets.back()));
@@ -168,6 +170,7 @@ ir::SnnModel convert(const nerf::Model& m, const std::vector<Eigen::MatrixXd>& c
   meta["custom_norm"] = spec.custom_norm;
   meta["bias_shift"] = spec.bias_shift;
   if (spec.direct_input) meta["input_layer"] = "direct";  // absent: spiking (older files unchanged)
+  if (spec.signed_spikes) meta["neuron"] = "signed";  // absent: the paper's IF neuron
   if (m.coarse.cfg.levels > 0)
     meta["qcfs"] = {{"levels", m.coarse.cfg.levels},
                     {"lambda", "trained QCFS lambda (tcl)"},

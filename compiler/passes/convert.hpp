@@ -35,6 +35,9 @@ struct ConvertSpec {
   // values as analog currents on the host (make_direct_input below); false: the paper's
   // spiking input layer.
   bool direct_input = false;
+  // Issue 13, `--neuron signed`: every IF layer may also fire −1 to take back an early spike
+  // (ir::SnnLayer::signed_spikes; reference backend only). false: the paper's IF neuron.
+  bool signed_spikes = false;
 };
 
 // A QCFS model (Network::cfg.levels > 0, recorded in its file) needs no flag: `convert` takes

@@ -10,7 +10,8 @@
 # Environment: DATA (spheres 100x100, generated if absent), DOWNSCALE, SPLIT, VIEWS, CROP, TS,
 #   CODINGS, PROTOCOLS, FLOAT, QCFS ("name=model ..."), INPUT_LAYERS ("spiking direct": the
 #   direct-input first layer, issue 13; method name + "-direct"), ETS ("off on": on converts
-#   with --t-temp T/2, method name + "-ets"), WORK, OUT.
+#   with --t-temp T/2, method name + "-ets"), NEURONS ("if signed": signed converts with
+#   --neuron signed, method name + "-signed"), WORK, OUT.
 set -euo pipefail
 BIN=${1:-build/cli/spikenerf}
 DATA=${DATA:-data/spheres100}
@@ -23,6 +24,7 @@ DOWNSCALE=${DOWNSCALE:-1}
 SPLIT=${SPLIT:-test}
 INPUT_LAYERS=${INPUT_LAYERS:-spiking}
 ETS=${ETS:-off}
+NEURONS=${NEURONS:-if}
 FLOAT=${FLOAT:-workloads/models/spheres.safetensors}
 QCFS=${QCFS:-"qcfs16=workloads/models/spheres_qcfs16.safetensors qcfs8=workloads/models/spheres_qcfs8.safetensors"}
 W=${WORK:-/tmp/spikenerf_lowT}
@@ -36,13 +38,15 @@ for T in $TS; do
     [ -s "$model" ] || { echo "skip $base: no $model"; continue; }
     for il in $INPUT_LAYERS; do
       for ets in $ETS; do
+       for neuron in $NEURONS; do
         name=$base
         [ "$il" = direct ] && name="$name-direct"
         tt=$T
         [ "$ets" = on ] && { name="$name-ets"; tt=$(( T > 1 ? T / 2 : 1 )); }
+        [ "$neuron" = signed ] && name="$name-signed"
         for coding in $CODINGS; do
           snn="$W/${name}_T${T}_${coding}.snn"
-          extra=(--input-layer "$il" --t-temp "$tt")
+          extra=(--input-layer "$il" --t-temp "$tt" --neuron "$neuron")
           [ "$base" = shift ] && extra+=(--bias-shift)
           for proto in $PROTOCOLS; do
             rep="$OUT/runs/${name}_T${T}_${coding}_${proto}.json"
@@ -57,6 +61,7 @@ for T in $TS; do
             mv "$rep.tmp.json" "$rep"
           done
         done
+       done
       done
     done
   done

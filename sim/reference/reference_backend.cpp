@@ -47,6 +47,7 @@ struct ReferenceBackend::Plan {
     int n_out = 0;
     int v_off = 0;  // IF: v; OUT: acc
     int u_off = -1, cnt_off = -1;  // OUT under rate decoding: IF state and spike count
+    bool sgn = false;              // IF with signed spikes: cnt_off holds the net spike count
     const double* W = nullptr;    // fan_in × n_out, row-major
     const double* b = nullptr;
     std::vector<Seg> segs;
@@ -101,6 +102,11 @@ ReferenceBackend::ReferenceBackend(const ir::SnnModel& m, ReferenceOptions opt, 
         pl.cnt_off = off + L.n_out;
         off += 2 * L.n_out;
       }
+      if (L.signed_spikes) {
+        pl.sgn = true;
+        pl.cnt_off = off;
+        off += L.n_out;
+      }
       int row = 0;
       for (const auto& s : L.src) {
         pl.segs.push_back({s.src == ir::SegSource::INPUT, s.layer, s.begin, s.n, row});
@@ -132,6 +138,7 @@ struct Work {
   std::vector<int32_t> in_idx;           // input spikes at this step, ascending
   std::vector<int8_t> in_sign;
   std::vector<std::vector<int32_t>> spk;  // per layer: neurons that fired at this step, ascending
+  std::vector<std::vector<int8_t>> spk_sign;  // per layer, beside spk: +1, or −1 (signed layers)
   std::vector<double> scratch;
 };
 
@@ -175,6 +182,7 @@ BackendResult ReferenceBackend::simulate(const SampleBatch& batch, ReferenceStat
 
   Work w;
   w.spk.resize(nl);
+  w.spk_sign.resize(nl);
   for (size_t l = 0; l < nl; ++l) w.spk[l].reserve(static_cast<size_t>(p.layers[l].n_out));
   w.in_idx.reserve(static_cast<size_t>(p.n_inputs));
   w.in_sign.reserve(static_cast<size_t>(p.n_inputs));
@@ -242,8 +250,13 @@ BackendResult ReferenceBackend::simulate(const SampleBatch& batch, ReferenceStat
           }
         } else {
           const auto& src = w.spk[static_cast<size_t>(sg.src)];
+          const auto& sgn = w.spk_sign[static_cast<size_t>(sg.src)];
           for (size_t j = lower(src, sg.begin); j < src.size() && src[j] < sg.begin + sg.n; ++j) {
-            add_row(z, L.W + static_cast<size_t>(sg.row + src[j] - sg.begin) * static_cast<size_t>(n), n);
+            const double* row = L.W + static_cast<size_t>(sg.row + src[j] - sg.begin) * static_cast<size_t>(n);
+            if (sgn[j] > 0)
+              add_row(z, row, n);
+            else
+              sub_row(z, row, n);
             ++adds;
           }
         }
@@ -271,11 +284,21 @@ BackendResult ReferenceBackend::simulate(const SampleBatch& batch, ReferenceStat
         }
       } else {
         auto& out = w.spk[l];
+        auto& sign = w.spk_sign[l];
         out.clear();
+        sign.clear();
+        double* cnt = L.sgn ? v + L.cnt_off : nullptr;
         for (int o = 0; o < n; ++o)
           if (z[o] >= 1.0) {  // Eq. 7: fire when z ≥ V_th = 1 (equality fires)
             z[o] -= 1.0;      // Eq. 8: reset by subtraction
             out.push_back(o);
+            sign.push_back(1);
+            if (cnt) cnt[o] += 1.0;
+          } else if (cnt && z[o] < 0.0 && cnt[o] > 0.0) {  // signed: take back one earlier spike
+            z[o] += 1.0;
+            out.push_back(o);
+            sign.push_back(-1);
+            cnt[o] -= 1.0;
           }
         c.spikes += out.size();
         c.spikes_per_layer[l] += out.size();

@@ -3,6 +3,8 @@
 // exact to the paper's Eqs. 6–8 (IF neurons, bias every step, fire when z ≥ V_th = 1, reset by
 // subtraction), Eq. 14 (precise decoding z^L(T)/T) and Eq. 21 (ETS). Input spikes come from the
 // counter-based encoder of compiler/isa/numerics.hpp, so golden sees exactly the same spikes.
+// A layer with ir::SnnLayer::signed_spikes (issue 13) also fires −1 when z < 0 while its net
+// count is positive (z += 1): only this backend runs it (the ISA has no signed layer spikes).
 //
 // Event-driven: a step costs one weight-row add per spike (plus one bias add and one threshold
 // compare per neuron), never a dense matrix-vector product. run() is const inside and keeps no

@@ -19,7 +19,7 @@ using namespace spikenerf::testing;
 
 namespace {
 
-void check_tandem_forward(bool relu_feature, bool direct, int L, int T) {
+void check_tandem_forward(bool relu_feature, bool direct, int L, int T, bool sgn = false) {
   const int n = 96, width = 8;
   // Real-valued inputs (not on the encoder's grid), rounded to float as the renderer passes them.
   const Eigen::MatrixXd x = inputs(n, 21).cast<float>().cast<double>();
@@ -29,12 +29,14 @@ void check_tandem_forward(bool relu_feature, bool direct, int L, int T) {
   spec.t_temp = T;
   spec.coding = "deterministic";
   spec.direct_input = direct;
+  spec.signed_spikes = sgn;
   const auto snn = passes::convert(model, {x}, spec);
   const auto want = sim::snn_layer_outputs(snn, x);
 
   train::SnnForwardSpec fs;
   fs.T = T;
   fs.direct_input = direct;
+  fs.signed_spikes = sgn;
   fs.lambda_x.assign(9, 0.0);
   fs.lambda_d.assign(9, 0.0);
   for (const auto& g : snn.nets[0].groups)
@@ -88,3 +90,6 @@ TEST(Tandem, SnnForwardEqualsTheConvertedNetworkFolded) { check_tandem_forward(f
 TEST(Tandem, SnnForwardEqualsTheConvertedNetworkUnfoldedFeature) { check_tandem_forward(true, false, 8, 16); }
 TEST(Tandem, SnnForwardEqualsTheConvertedNetworkDirectInput) { check_tandem_forward(false, true, 8, 8); }
 TEST(Tandem, SnnForwardEqualsTheConvertedNetworkDirectInputUnfolded) { check_tandem_forward(true, true, 4, 16); }
+// Signed neurons (convert --neuron signed, train --neuron signed): the same equality.
+TEST(Tandem, SnnForwardEqualsTheConvertedNetworkSigned) { check_tandem_forward(false, false, 8, 8, true); }
+TEST(Tandem, SnnForwardEqualsTheConvertedNetworkSignedDirectUnfolded) { check_tandem_forward(true, true, 8, 16, true); }

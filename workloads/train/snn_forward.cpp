@@ -93,9 +93,10 @@ MatrixX<S> scaled(const MatrixX<S>& W, const std::vector<double>& scale) {
 }
 
 // The IF dynamics over T steps: `cur` ((T·n) × out, threshold units, bias included) becomes the
-// spike trains (0/1); returns the counts (n × out).
+// spike trains (0/1; with `sgn` also −1: fire −1 when v < 0 while the net count is > 0, then
+// v += 1, as the reference backend's signed layers); returns the net counts (n × out).
 template <typename S>
-MatrixX<S> integrate_fire(MatrixX<S>& cur, int T, Eigen::Index n) {
+MatrixX<S> integrate_fire(MatrixX<S>& cur, int T, Eigen::Index n, bool sgn) {
   const Eigen::Index out = cur.cols();
   MatrixX<S> v = MatrixX<S>::Zero(n, out), cnt = MatrixX<S>::Zero(n, out);
   for (int t = 0; t < T; ++t) {
@@ -108,6 +109,10 @@ MatrixX<S> integrate_fire(MatrixX<S>& cur, int T, Eigen::Index n) {
         vv[j] = z - S(1);  // Eq. 8: reset by subtraction
         c[j] = S(1);
         k[j] += S(1);
+      } else if (sgn && z < S(0) && k[j] > S(0)) {
+        vv[j] = z + S(1);
+        c[j] = S(-1);
+        k[j] -= S(1);
       } else {
         vv[j] = z;
         c[j] = S(0);
@@ -207,7 +212,7 @@ void snn_forward(const nerf::NetworkT<S>& net, const MatrixX<S>& gx, const Matri
       blocks.emplace_back(&prev_spk, scaled(D.W, ratio(static_cast<size_t>(D.W.cols()), lam(l - 1), lam(l))));
     }
     currents(cur, blocks, bias(D.b, lam(l)));
-    cnt = integrate_fire(cur, T, n);
+    cnt = integrate_fire(cur, T, n, sp.signed_spikes);
     prev_spk.swap(cur);
     c.h[l] = cnt * static_cast<S>(lam(l) / T);
     if (l == 0)
@@ -234,7 +239,7 @@ void snn_forward(const nerf::NetworkT<S>& net, const MatrixX<S>& gx, const Matri
     std::vector<std::pair<const MatrixX<S>*, MatrixX<S>>> fb;
     fb.emplace_back(&prev_spk, scaled(net.feature.W, ratio(static_cast<size_t>(net.feature.W.cols()), lam(top), lam(fi))));
     currents(cur, fb, bias(net.feature.b, lam(fi)));
-    const MatrixX<S> cnt = integrate_fire(cur, T, n);
+    const MatrixX<S> cnt = integrate_fire(cur, T, n, sp.signed_spikes);
     fspk.swap(cur);
     c.h[fi] = cnt * static_cast<S>(lam(fi) / T);
     nerf::dense_forward(net.feature, htop, static_cast<const MatrixX<S>*>(nullptr), c.z[fi]);
@@ -248,7 +253,7 @@ void snn_forward(const nerf::NetworkT<S>& net, const MatrixX<S>& gx, const Matri
   }
   vblocks.emplace_back(&sd, scaled(Wvd, ratios(sp.lambda_d, lam(vi))));
   currents(cur, vblocks, bias(vb, lam(vi)));
-  const MatrixX<S> vcnt = integrate_fire(cur, T, n);
+  const MatrixX<S> vcnt = integrate_fire(cur, T, n, sp.signed_spikes);
   c.h[vi] = vcnt * static_cast<S>(lam(vi) / T);
   const MatrixX<S>& feat = net.cfg.relu_feature ? c.h[fi] : c.feature;
   nerf::dense_forward(net.view, feat, &gd_dec, c.z[vi]);

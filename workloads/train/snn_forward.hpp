@@ -11,6 +11,7 @@
 //           the sin/cos groups' 1;
 //   IF l    v += b_l/λ_l + 1/(2T) + Σ_i W_li·(λ_i/λ_l)·s_i(t); fire iff v ≥ 1, then v −= 1
 //           (Eqs. 13, 18–20 with the trained λ_l, the QCFS V_th/2 start as the bias shift);
+//           signed (convert --neuron signed): also fire −1 iff v < 0 and the net count > 0, then v += 1;
 //   direct  (input_layer direct) trunk0's current c = b_0/λ_0 + 1/(2T) + Σ W_0i·(λ_i/λ_0)·
 //           clamp(x_i/λ_i, −1, 1), coded as the rate clamp(c, 0, 1) by the same encoder;
 //   folded  a linear feature layer is folded into the view layer (W_vf·W_f, W_vf·b_f + b_v);
@@ -34,6 +35,7 @@ struct SnnForwardSpec {
   bool poisson = false;     // input coding: deterministic (the encoder's IF counter) or Poisson
   uint64_t noise_seed = 0;  // Poisson only: the spike draws (not the encoder's hash; same statistics)
   bool direct_input = false;  // convert --input-layer direct
+  bool signed_spikes = false;  // convert --neuron signed: IF layers also fire −1 (v < 0, count > 0)
   std::vector<double> lambda_x, lambda_d;  // λ_g per column of γ(x) and of γ(d)
 };
 

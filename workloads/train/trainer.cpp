@@ -397,11 +397,13 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
     tandem->T = sp.tandem_T;
     tandem->poisson = sp.coding == "poisson";
     tandem->direct_input = sp.input_layer == "direct";
+    if (sp.neuron != "if" && sp.neuron != "signed") fail("train: --neuron '{}' (expected if or signed)", sp.neuron);
+    tandem->signed_spikes = sp.neuron == "signed";
     samples();
     input_lambdas(m.pe, init_gx, init_gd, *tandem);
     if (!(sp.tandem_ann_weight >= 0)) fail("train: --tandem-ann-weight {} (expected >= 0)", sp.tandem_ann_weight);
-  } else if (sp.coding != "deterministic" || sp.input_layer != "spiking" || sp.tandem_ann_weight != 0) {
-    fail("train: --coding, --input-layer and --tandem-ann-weight shape the tandem forward: they need --tandem-T");
+  } else if (sp.coding != "deterministic" || sp.input_layer != "spiking" || sp.neuron != "if" || sp.tandem_ann_weight != 0) {
+    fail("train: --coding, --input-layer, --neuron and --tandem-ann-weight shape the tandem forward: they need --tandem-T");
   }
   Adam adam_c(m.coarse);
   std::optional<Adam> adam_f;
@@ -642,7 +644,7 @@ TrainResult train(const TrainData& data, const TrainSpec& sp, const std::functio
   if (!lambda_init.is_null()) prov["lambda_init"] = lambda_init;
   if (!unfold.is_null()) prov["unfold_feature"] = unfold;
   if (tandem)
-    prov["tandem"] = {{"T", tandem->T}, {"coding", sp.coding}, {"input_layer", sp.input_layer},
+    prov["tandem"] = {{"T", tandem->T}, {"coding", sp.coding}, {"input_layer", sp.input_layer}, {"neuron", sp.neuron},
                       {"lambda_x", tandem->lambda_x}, {"lambda_d", tandem->lambda_d}, {"ann_weight", sp.tandem_ann_weight},
                       {"method", "tandem learning: SNN forward, QCFS straight-through backward at the SNN's activations"}};
   if (data.has_val) {

@@ -45,6 +45,7 @@ struct TrainSpec {
   int tandem_T = 0;
   std::string coding = "deterministic";
   std::string input_layer = "spiking";
+  std::string neuron = "if";  // if | signed (convert --neuron), recorded as provenance.tandem.neuron
   // With tandem_T: also add the QCFS ANN's own loss with this weight (the gradients of both
   // forwards are summed), so that the ANN stays close to the SNN it converts to; 0: SNN only.
   float tandem_ann_weight = 0.f;
