@@ -69,15 +69,18 @@ open(tmp, "w").write("\n".join(md) + "\n")
 os.replace(tmp, os.path.join(out, "report.md"))
 
 protos = [p for p in ("paper", "ours") if any(r["protocol"] == p for r in rows)]
-fig, axes = plt.subplots(1, len(protos), figsize=(6.5 * len(protos), 4.8), squeeze=False)
+fig, axes = plt.subplots(1, len(protos), figsize=(7.5 * len(protos), 6.5), squeeze=False)
+cmap = plt.get_cmap("tab20")
 for ax, proto in zip(axes[0], protos):
     pr = [r for r in rows if r["protocol"] == proto]
     methods = sorted({r["method"] for r in rows}, key=lambda m: (order.get(m, 2), m))
-    colour = {m: "C%d" % i for i, m in enumerate(methods)}  # the same colour in every panel
+    colour = {m: cmap(i % 20) for i, m in enumerate(methods)}  # the same colour in every panel
     for key in sorted({(r["method"], r["coding"]) for r in pr}):
         c = sorted((r for r in pr if (r["method"], r["coding"]) == key), key=lambda r: r["T"])
-        ax.plot([r["energy_ratio_paper"] for r in c], [r["psnr_db"] for r in c], "o-" if key[1] == "deterministic" else "s--",
-                color=colour[key[0]], label="%s, %s" % key)
+        # marker: coding (o deterministic, s Poisson); line: neuron (solid IF, dashed signed)
+        ax.plot([r["energy_ratio_paper"] for r in c], [r["psnr_db"] for r in c],
+                ("o" if key[1] == "deterministic" else "s") + ("--" if key[0].endswith("-signed") else "-"),
+                color=colour[key[0]], ms=4, lw=1, label="%s, %s" % key)
         for r in c:
             ax.annotate("T%d" % r["T"], (r["energy_ratio_paper"], r["psnr_db"]), fontsize=6)
     if proto in base:
@@ -89,8 +92,8 @@ for ax, proto in zip(axes[0], protos):
     ax.set_xlabel("energy ratio ANN/SNN (paper model: 3.2 pJ/MAC, 0.1 pJ/AC)")
     ax.set_ylabel("PSNR vs ground truth (dB)")
     ax.set_title("protocol: " + proto)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, frameon=False)
     ax.grid(alpha=0.3)
 fig.tight_layout()
-fig.savefig(os.path.join(out, "psnr_vs_energy.png"), dpi=120)
+fig.savefig(os.path.join(out, "psnr_vs_energy.png"), dpi=120, bbox_inches="tight")
 print("\n".join(md))
