@@ -112,7 +112,7 @@ ir::LoweredModel quantize(const ir::SnnModel& m, const QuantizeSpec& spec) {
     for (const auto& L : n.layers)
       if (L.signed_spikes)
         fail("quantize: layer '{}' has signed spikes (convert --neuron signed), which the ISA does not have: "
-             "run it on the reference backend (render --backend reference --snn)", L.name);
+             "run it on the reference backend (render --backend reference --model SNN)", L.name);
   const int64_t wlo = num::weight_min(static_cast<int>(spec.weight_bits));
   const int64_t whi = num::weight_max(static_cast<int>(spec.weight_bits));
   for (size_t ni = 0; ni < m.nets.size(); ++ni) {
