@@ -7,10 +7,14 @@
 #include "sim/reference/reference_backend.hpp"
 #include "tests/sim_reference/helpers.hpp"
 #include "workloads/io/error.hpp"
+#include "workloads/io/safetensors.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <functional>
 #include <filesystem>
 #include <unistd.h>
 #include <string>
@@ -91,4 +95,47 @@ TEST(Signed, SnnFileKeepsTheNeuronAndTheIsaPathRefusesIt) {
   auto bad = overshoot(true);
   bad.nets[0].layers[1].signed_spikes = true;  // OUT layers have no spikes to sign
   EXPECT_THROW(ir::verify(bad.nets[0], "test"), Error);
+}
+
+TEST(Signed, SnnFileRefusesAVersionThatDoesNotMatchItsLayers) {
+  const auto dir = std::filesystem::temp_directory_path() / ("spikenerf_signed_v_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string ps = (dir / "s.snn").string(), pp = (dir / "p.snn").string(), bad = (dir / "bad.snn").string();
+  ir::save_snn(ps, overshoot(true));
+  ir::save_snn(pp, overshoot(false));
+  EXPECT_EQ(safetensors::read(ps).metadata.at("version"), "2");
+  EXPECT_EQ(safetensors::read(pp).metadata.at("version"), "1");
+  // Rewrites the metadata of `from` into `bad` and returns load_snn's error ("" if it loads).
+  const auto load_patched = [&](const std::string& from, const std::function<void(safetensors::File&, nlohmann::json&)>& edit) {
+    auto f = safetensors::read(from);
+    auto j = nlohmann::json::parse(f.metadata.at("snn"));
+    edit(f, j);
+    f.metadata["snn"] = j.dump();
+    safetensors::write(bad, f);
+    try {
+      ir::load_snn(bad);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  // A signed layer in a version-1 file (what a reader of version 1 would run as IF).
+  EXPECT_NE(load_patched(pp, [](safetensors::File&, nlohmann::json& j) { j["nets"][0]["layers"][0]["neuron"] = "signed"; })
+                .find("version 1 with signed layers"),
+            std::string::npos);
+  // Version 2 without a signed layer.
+  EXPECT_NE(load_patched(ps, [](safetensors::File&, nlohmann::json& j) { j["nets"][0]["layers"][0].erase("neuron"); })
+                .find("version 2 without signed layers"),
+            std::string::npos);
+  // An unknown neuron, and a signed OUT layer.
+  EXPECT_NE(load_patched(ps, [](safetensors::File&, nlohmann::json& j) { j["nets"][0]["layers"][0]["neuron"] = "lif"; })
+                .find("field 'neuron' = 'lif'"),
+            std::string::npos);
+  EXPECT_NE(load_patched(ps, [](safetensors::File&, nlohmann::json& j) { j["nets"][0]["layers"][1]["neuron"] = "signed"; })
+                .find("signed spikes on an OUT layer"),
+            std::string::npos);
+  // The untouched files still load.
+  EXPECT_EQ(load_patched(ps, [](safetensors::File&, nlohmann::json&) {}), "");
+  EXPECT_EQ(load_patched(pp, [](safetensors::File&, nlohmann::json&) {}), "");
+  std::filesystem::remove_all(dir);
 }
