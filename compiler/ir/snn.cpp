@@ -344,9 +344,9 @@ SnnModel load_snn(const std::string& path) {
   const auto& nets = get_arr(j, "nets", at);
   for (size_t k = 0; k < nets.size(); ++k) m.nets.push_back(net_from_json(nets[k], f, k, path, used));
   verify_model(m, at);
-  if (has_signed(m) != (ver == std::to_string(kVersionSigned)))
-    fail("{}: version {} with{} signed layers (version {} is the one with them)", at, ver, has_signed(m) ? "" : "out",
-         kVersionSigned);
+  const bool sgn = has_signed(m);
+  if (sgn != (ver == std::to_string(kVersionSigned)))
+    fail("{}: version {} with{} signed layers (version {} is the one with them)", at, ver, sgn ? "" : "out", kVersionSigned);
   for (const auto& [name, t] : f.tensors)
     if (!used.count(name)) fail("{}: unexpected tensor '{}' (not named by the metadata)", path, name);
   return m;

@@ -41,6 +41,7 @@ struct ReferenceBackend::Plan {
     bool input = true;
     int src = 0;  // source layer (LAYER)
     int begin = 0, n = 0, row = 0;
+    bool sgn = false;  // LAYER from a signed layer: its spikes carry a sign
   };
   struct Layer {
     bool out = false;
@@ -109,7 +110,8 @@ ReferenceBackend::ReferenceBackend(const ir::SnnModel& m, ReferenceOptions opt, 
       }
       int row = 0;
       for (const auto& s : L.src) {
-        pl.segs.push_back({s.src == ir::SegSource::INPUT, s.layer, s.begin, s.n, row});
+        const bool from_signed = s.src == ir::SegSource::LAYER && n.layers[static_cast<size_t>(s.layer)].signed_spikes;
+        pl.segs.push_back({s.src == ir::SegSource::INPUT, s.layer, s.begin, s.n, row, from_signed});
         row += s.n;
       }
       p->layers.push_back(std::move(pl));
@@ -250,10 +252,10 @@ BackendResult ReferenceBackend::simulate(const SampleBatch& batch, ReferenceStat
           }
         } else {
           const auto& src = w.spk[static_cast<size_t>(sg.src)];
-          const auto& sgn = w.spk_sign[static_cast<size_t>(sg.src)];
+          const auto& sgn = w.spk_sign[static_cast<size_t>(sg.src)];  // filled by signed layers only
           for (size_t j = lower(src, sg.begin); j < src.size() && src[j] < sg.begin + sg.n; ++j) {
             const double* row = L.W + static_cast<size_t>(sg.row + src[j] - sg.begin) * static_cast<size_t>(n);
-            if (sgn[j] > 0)
+            if (!sg.sgn || sgn[j] > 0)
               add_row(z, row, n);
             else
               sub_row(z, row, n);
@@ -292,8 +294,10 @@ BackendResult ReferenceBackend::simulate(const SampleBatch& batch, ReferenceStat
           if (z[o] >= 1.0) {  // Eq. 7: fire when z ≥ V_th = 1 (equality fires)
             z[o] -= 1.0;      // Eq. 8: reset by subtraction
             out.push_back(o);
-            sign.push_back(1);
-            if (cnt) cnt[o] += 1.0;
+            if (cnt) {
+              sign.push_back(1);
+              cnt[o] += 1.0;
+            }
           } else if (cnt && z[o] < 0.0 && cnt[o] > 0.0) {  // signed: take back one earlier spike
             z[o] += 1.0;
             out.push_back(o);

@@ -46,6 +46,17 @@ ir::SnnModel overshoot(bool sgn) {
   return model_of(n, 8, 8, "deterministic");
 }
 
+// A fresh folder under the system's temp directory, removed when the test ends.
+struct TempDir {
+  std::filesystem::path path;
+  explicit TempDir(const std::string& tag)
+      : path(std::filesystem::temp_directory_path() / ("spikenerf_" + tag + "_" + std::to_string(::getpid()))) {
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+  std::string file(const char* name) const { return (path / name).string(); }
+};
+
 sim::BackendResult run(const ir::SnnModel& m) {
   return sim::ReferenceBackend(m, {}).run(batch_of(2, {0.5f, -0.25f}, {}));
 }
@@ -72,9 +83,8 @@ TEST(Signed, NeverTakesBackASpikeItDidNotFire) {
 }
 
 TEST(Signed, SnnFileKeepsTheNeuronAndTheIsaPathRefusesIt) {
-  const auto dir = std::filesystem::temp_directory_path() / ("spikenerf_signed_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const std::string ps = (dir / "s.snn").string(), pp = (dir / "p.snn").string();
+  const TempDir dir("signed");
+  const std::string ps = dir.file("s.snn"), pp = dir.file("p.snn");
   ir::save_snn(ps, overshoot(true));
   ir::save_snn(pp, overshoot(false));
   const auto ls = ir::load_snn(ps), lp = ir::load_snn(pp);
@@ -82,7 +92,6 @@ TEST(Signed, SnnFileKeepsTheNeuronAndTheIsaPathRefusesIt) {
   EXPECT_FALSE(lp.nets[0].layers[0].signed_spikes);
   EXPECT_DOUBLE_EQ(run(ls).values[0], 0.0);
   EXPECT_DOUBLE_EQ(run(lp).values[0], 1.0 / 8);
-  std::filesystem::remove_all(dir);
 
   passes::QuantizeSpec q;
   EXPECT_NO_THROW(passes::quantize(overshoot(false), q));
@@ -98,9 +107,8 @@ TEST(Signed, SnnFileKeepsTheNeuronAndTheIsaPathRefusesIt) {
 }
 
 TEST(Signed, SnnFileRefusesAVersionThatDoesNotMatchItsLayers) {
-  const auto dir = std::filesystem::temp_directory_path() / ("spikenerf_signed_v_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  const std::string ps = (dir / "s.snn").string(), pp = (dir / "p.snn").string(), bad = (dir / "bad.snn").string();
+  const TempDir dir("signed_v");
+  const std::string ps = dir.file("s.snn"), pp = dir.file("p.snn"), bad = dir.file("bad.snn");
   ir::save_snn(ps, overshoot(true));
   ir::save_snn(pp, overshoot(false));
   EXPECT_EQ(safetensors::read(ps).metadata.at("version"), "2");
@@ -137,5 +145,4 @@ TEST(Signed, SnnFileRefusesAVersionThatDoesNotMatchItsLayers) {
   // The untouched files still load.
   EXPECT_EQ(load_patched(ps, [](safetensors::File&, nlohmann::json&) {}), "");
   EXPECT_EQ(load_patched(pp, [](safetensors::File&, nlohmann::json&) {}), "");
-  std::filesystem::remove_all(dir);
 }
