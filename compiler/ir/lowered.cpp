@@ -26,6 +26,7 @@ void verify(const LoweredModel& m, const std::string& where) {
       if (q.b.size() != q.n_out) fail("{}: {} biases (expected {})", at, q.b.size(), q.n_out);
       const uint32_t fmax = q.kind == isa::LayerKind::IF ? m.vmem_bits - 2 : num::kAccBits - 2;
       if (q.F > fmax) fail("{}: F = {} exceeds {}", at, q.F, fmax);
+      if (q.sgn && q.kind != isa::LayerKind::IF) fail("{}: signed spikes on an OUT layer", at);
       uint32_t row = 0;
       for (const auto& s : q.src) {
         if (s.row != row) fail("{}: segment rows are not consecutive", at);
@@ -54,7 +55,7 @@ std::string to_text(const LoweredModel& m) {
     for (size_t l = 0; l < n.layers.size(); ++l) {
       const QLayer& q = n.layers[l];
       s += fmt::format("  layer {} {} {} n_out {} fan_in {} F {} max|W| {:.6g} max|b| {:.6g} clipped {}", l, q.name,
-                       q.kind == isa::LayerKind::IF ? "IF" : "OUT", q.n_out, q.fan_in(), q.F, q.max_abs_w,
+                       q.kind == isa::LayerKind::OUT ? "OUT" : q.sgn ? "SIF" : "IF", q.n_out, q.fan_in(), q.F, q.max_abs_w,
                        q.max_abs_b, q.clipped);
       s += fmt::format(" bound [{}, {}] rails [{}, {}] {}\n", q.bound.z_min, q.bound.z_max, q.bound.rail_min,
                        q.bound.rail_max, q.bound.sat_reachable ? "SATURATION REACHABLE" : "no saturation");

@@ -24,12 +24,14 @@ struct CoreSlice {
   int core = 0;
   int begin = 0, n = 0;           // neurons owned (docs/architecture.md, Mapping)
   uint64_t weight_bytes = 0;      // n · fan_in · weight_bits / 8 (rounded up) + 4 B bias per neuron
-  uint64_t vmem_bytes = 0;        // per sample: n · vmem_bits / 8 (IF) or n · 6 (OUT, 48-bit Acc)
+  uint64_t vmem_bytes = 0;        // per sample: n · vmem_bits / 8 (IF), n · (vmem_bits + 13) / 8 (signed IF,
+                                  // with the net count), or n · 6 (OUT, 48-bit Acc)
 };
 
 struct QLayer {
   std::string name;
   isa::LayerKind kind = isa::LayerKind::IF;
+  bool sgn = false;               // signed spikes (IF only; isa::LayerDesc::sgn)
   uint32_t n_out = 0;
   std::vector<isa::Segment> src;  // rows assigned consecutively
   uint32_t F = 0;                 // V_th = 2^F; weight scale 2^F

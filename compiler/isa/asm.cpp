@@ -4,7 +4,7 @@
 //   .meta <JSON on one line>                 the META section (compact dump)
 //   .net <n>                                 starts network n (0 coarse, 1 fine), in order
 //   .consts seed=<u32> coding=poisson|deterministic tau=<u64> n_inputs=<n> weight_bits=<b> vmem_bits=<b>
-//   .layer <l> IF|OUT n_out=<n> thr_exp=<F> w_off=<o> b_off=<o>
+//   .layer <l> IF|SIF|OUT n_out=<n> thr_exp=<F> w_off=<o> b_off=<o>
 //   .src input|layer <src_layer> begin=<b> n=<n> row=<r>     (1..4 after each .layer)
 //   .weights <count>                         followed by <count> integers (any line breaks)
 //   .biases <count>                          likewise
@@ -12,7 +12,8 @@
 //       NOP | HALT | CLR | ENC | SETT <a>, <b> | LAYER <l>[, tb] | LOOP <target> | ETS <l>, <n>
 //       | WIN <W>, <B>
 //
-// `.layer` indices must be consecutive from 0. Every network needs .consts, its layers,
+// `SIF` is an IF layer with signed spikes (LayerDesc::sgn, version 3). `.layer` indices must be
+// consecutive from 0. Every network needs .consts, its layers,
 // .weights, .biases and .code; the result is validated like a loaded file.
 #include "compiler/isa/asm.hpp"
 
@@ -71,7 +72,8 @@ std::string disassemble(const Program& p) {
                      n.consts.weight_bits, n.consts.vmem_bits);
     for (size_t l = 0; l < n.layers.size(); ++l) {
       const LayerDesc& d = n.layers[l];
-      s += fmt::format(".layer {} {} n_out={} thr_exp={} w_off={} b_off={}", l, d.kind == LayerKind::IF ? "IF" : "OUT",
+      s += fmt::format(".layer {} {} n_out={} thr_exp={} w_off={} b_off={}", l,
+                       d.kind == LayerKind::OUT ? "OUT" : d.sgn ? "SIF" : "IF",
                        d.n_out, d.thr_exp, d.w_off, d.b_off);
       if (ml && l < ml->size() && (*ml)[l].is_object() && (*ml)[l].contains("name") && (*ml)[l]["name"].is_string())
         s += "  ; " + (*ml)[l]["name"].get<std::string>();
@@ -304,13 +306,14 @@ Program assemble(const std::string& text, const std::string& name, std::optional
       net->consts.vmem_bits = static_cast<uint32_t>(P.u64(line, f["vmem_bits"], UINT32_MAX, "vmem_bits"));
     } else if (d == ".layer") {
       need_net();
-      if (t.size() < 3) P.error(line, ".layer needs an index and IF|OUT");
+      if (t.size() < 3) P.error(line, ".layer needs an index and IF|SIF|OUT");
       const uint64_t l = P.u64(line, t[1], 255, ".layer index");
       if (l != net->layers.size()) P.error(line, fmt::format(".layer {}: expected .layer {} next", l, net->layers.size()));
       LayerDesc ld;
-      if (t[2] == "IF") ld.kind = LayerKind::IF;
+      if (t[2] == "IF" || t[2] == "SIF") ld.kind = LayerKind::IF;
       else if (t[2] == "OUT") ld.kind = LayerKind::OUT;
-      else P.error(line, fmt::format("layer kind '{}' (expected IF or OUT)", t[2]));
+      else P.error(line, fmt::format("layer kind '{}' (expected IF, SIF or OUT)", t[2]));
+      ld.sgn = t[2] == "SIF";
       auto f = P.fields(line, t, 3, {"n_out", "thr_exp", "w_off", "b_off"});
       ld.n_out = static_cast<uint32_t>(P.u64(line, f["n_out"], UINT32_MAX, "n_out"));
       ld.thr_exp = static_cast<uint32_t>(P.u64(line, f["thr_exp"], UINT32_MAX, "thr_exp"));

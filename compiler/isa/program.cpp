@@ -118,6 +118,13 @@ bool uses_windows(const std::vector<Instr>& code) {
   return false;
 }
 
+bool uses_signed(const Program& p) {
+  for (const auto& n : p.nets)
+    for (const auto& d : n.layers)
+      if (d.sgn) return true;
+  return false;
+}
+
 std::vector<Instr> canonical_code(uint32_t n_layers, uint32_t T, uint32_t t_temp, uint32_t ets_layer,
                                   uint32_t ets_neuron, const LoopSchedule& sched) {
   if (T < 1 || T > kMaxStep) fail("canonical_code: T = {} outside [1, {}]", T, kMaxStep);

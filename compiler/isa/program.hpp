@@ -41,6 +41,9 @@ struct LayerDesc {
   uint32_t thr_exp = 0;  // F: V_th = 2^F
   uint32_t w_off = 0;    // into Network::weights (elements)
   uint32_t b_off = 0;    // into Network::biases (elements)
+  // Signed spikes (IF only; issue 13, program format version 3): the neuron also fires −1 when
+  // z < 0 while its net count is positive (docs/isa.md, LAYER). Word 0 bit 8 of the descriptor.
+  bool sgn = false;
   std::vector<Segment> src;  // 1..4
   uint32_t fan_in() const;
 };
@@ -75,6 +78,7 @@ constexpr uint32_t kMaxStep = (1u << 13) - 1;  // SETT fields are 13 bits
 constexpr uint32_t kMaxLayers = 256;           // LAYER/ETS layer field is 8 bits
 constexpr uint32_t kMaxSegments = 4;
 constexpr uint32_t kMaxField16 = 0xFFFF;       // segment fields are u16
+constexpr uint32_t kCountBits = 13;            // a signed neuron's net count c ≤ t ≤ kMaxStep
 
 // The loop order the schedule emits (docs/isa.md, "Windows"): window 0 = the step loop of
 // version 1; else every loop body opens with `WIN window, batch` and layer l runs `order[l]`.
@@ -89,6 +93,8 @@ std::vector<Instr> canonical_code(uint32_t n_layers, uint32_t T, uint32_t t_temp
                                   uint32_t ets_neuron, const LoopSchedule& sched = {});
 // True when the code needs program-format version 2 (a WIN or a LAYER with a loop order).
 bool uses_windows(const std::vector<Instr>& code);
+// True when a network has a layer with signed spikes (program-format version 3).
+bool uses_signed(const Program& p);
 
 // The META output map and input groups of network `net` (docs/isa.md, META).
 struct OutputRef {

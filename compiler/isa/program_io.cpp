@@ -36,7 +36,7 @@ uint32_t get_u32(std::string_view b, size_t off) { return static_cast<uint32_t>(
 // ---- encoding of one layer descriptor (docs/isa.md, LAYERS) ------------------------------
 std::array<uint32_t, kDescWords> pack_desc(const LayerDesc& d) {
   std::array<uint32_t, kDescWords> w{};
-  w[0] = static_cast<uint32_t>(d.kind);
+  w[0] = static_cast<uint32_t>(d.kind) | (d.sgn ? kDescSignedBit : 0u);
   w[1] = d.n_out;
   w[2] = d.thr_exp;
   w[3] = d.w_off;
@@ -124,6 +124,7 @@ void validate_program(const Program& p, const std::string& where, const Locator&
       const std::string at = locate(Section::LAYERS, ni, l);
       if (d.kind != LayerKind::IF && d.kind != LayerKind::OUT)
         fail("{}: kind {} (expected 0 IF or 1 OUT)", at, static_cast<uint32_t>(d.kind));
+      if (d.sgn && d.kind != LayerKind::IF) fail("{}: signed spikes on an OUT layer (IF layers only)", at);
       if (d.n_out < 1 || d.n_out > kMaxField16) fail("{}: n_out {} outside [1, 65535]", at, d.n_out);
       const uint32_t fmax = d.kind == LayerKind::IF ? c.vmem_bits - 2 : num::kAccBits - 2;
       if (d.thr_exp > fmax)
@@ -301,7 +302,7 @@ std::string serialize_program(const Program& p, bool validate) {
   bool windows = false;
   for (const auto& n : p.nets) windows |= uses_windows(n.code);
   std::string out(kMagic, 4);
-  put_u32(out, windows ? kVersion : kVersionNoWindows);
+  put_u32(out, uses_signed(p) ? kVersionSigned : windows ? kVersion : kVersionNoWindows);
   put_u64(out, p.arch_hash);
   put_u32(out, crc32(body));
   put_u32(out, n_sections);
@@ -317,8 +318,9 @@ Program parse_program(std::string_view b, const std::string& name, std::optional
     fail("{}: offset 0: truncated header ({} bytes, expected at least {})", name, b.size(), kHeaderBytes);
   if (std::memcmp(b.data(), kMagic, 4) != 0) fail("{}: offset 0: bad magic (expected \"SNPU\")", name);
   const uint32_t version = get_u32(b, 4);
-  if (version != kVersion && version != kVersionNoWindows)
-    fail("{}: offset 4: unknown version {} (expected {} or {})", name, version, kVersionNoWindows, kVersion);
+  if (version != kVersion && version != kVersionNoWindows && version != kVersionSigned)
+    fail("{}: offset 4: unknown version {} (expected {}, {} or {})", name, version, kVersionNoWindows, kVersion,
+         kVersionSigned);
   Program p;
   p.arch_hash = get_le(b, 8, 8);
   const uint32_t crc = get_u32(b, 16);
@@ -407,7 +409,11 @@ Program parse_program(std::string_view b, const std::string& name, std::optional
       uint32_t w[kDescWords];
       for (size_t k = 0; k < kDescWords; ++k) w[k] = get_u32(b, o + 4 * k);
       LayerDesc d;
-      d.kind = static_cast<LayerKind>(w[0]);
+      if ((w[0] & kDescSignedBit) && version < kVersionSigned)
+        fail("{}: offset {} (net {} LAYERS[{}]): signed spikes need program format version {} (the header says {})",
+             name, o, ni, l, kVersionSigned, version);
+      d.sgn = (w[0] & kDescSignedBit) != 0;
+      d.kind = static_cast<LayerKind>(w[0] & ~kDescSignedBit);
       d.n_out = w[1];
       d.thr_exp = w[2];
       d.w_off = w[3];

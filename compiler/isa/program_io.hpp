@@ -13,10 +13,13 @@
 namespace spikenerf::isa {
 
 constexpr char kMagic[4] = {'S', 'N', 'P', 'U'};
-// The writer emits version 1 for a program without windows (byte-identical to before) and
-// version 2 when the code uses WIN or a LAYER loop order; the reader accepts both.
+// The writer emits version 1 for a program without windows (byte-identical to before),
+// version 2 when the code uses WIN or a LAYER loop order and version 3 when a layer has signed
+// spikes (LayerDesc::sgn); the reader accepts all three.
+constexpr uint32_t kVersionSigned = 3;
 constexpr uint32_t kVersion = 2;
 constexpr uint32_t kVersionNoWindows = 1;
+constexpr uint32_t kDescSignedBit = 1u << 8;  // LAYERS word 0: kind | sgn << 8
 constexpr size_t kHeaderBytes = 24;
 constexpr size_t kSectionHeaderBytes = 16;
 constexpr size_t kDescWords = 16;

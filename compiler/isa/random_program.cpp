@@ -100,7 +100,10 @@ Program random_program(uint64_t seed, const RandomProgramOptions& o) {
       n.layers.push_back(std::move(d));
     };
     const int k_if = static_cast<int>(r.uni(o.min_if_layers, o.max_if_layers));
-    for (int l = 0; l < k_if; ++l) add_layer(LayerKind::IF, static_cast<uint32_t>(r.uni(1, o.max_width)));
+    for (int l = 0; l < k_if; ++l) {
+      add_layer(LayerKind::IF, static_cast<uint32_t>(r.uni(1, o.max_width)));
+      if (o.signed_if > 0) n.layers.back().sgn = r.chance(o.signed_if);  // no draw otherwise: old seeds stay
+    }
     // σ and rgb either share one OUT layer (the nerf-pytorch head) or have one each.
     uint32_t sigma_layer, rgb_layer, rgb_neuron;
     if (r.chance(0.5)) {

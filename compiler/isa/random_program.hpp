@@ -17,6 +17,7 @@ struct RandomProgramOptions {
   int coding = -1;         // -1 draws it, else isa::Coding
   int weight_bits = 0;     // 0 draws 2..16
   int vmem_bits = 0;       // 0 draws 8..32
+  double signed_if = 0;    // probability that an IF layer has signed spikes (0: never drawn, as before)
 };
 
 // Deterministic in `seed`. Every program passes isa::validate_program, has one σ OUT layer

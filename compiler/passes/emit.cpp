@@ -49,6 +49,7 @@ isa::Program emit(const ir::LoweredModel& m, const nlohmann::json& provenance) {
     for (const auto& q : qn.layers) {
       isa::LayerDesc d;
       d.kind = q.kind;
+      d.sgn = q.sgn;
       d.n_out = q.n_out;
       d.thr_exp = q.F;
       d.w_off = static_cast<uint32_t>(n.weights.size());
@@ -58,7 +59,7 @@ isa::Program emit(const ir::LoweredModel& m, const nlohmann::json& provenance) {
       n.biases.insert(n.biases.end(), q.b.begin(), q.b.end());
       n.layers.push_back(d);
       layers.push_back({{"name", q.name},
-                        {"kind", q.kind == isa::LayerKind::IF ? "IF" : "OUT"},
+                        {"kind", q.kind == isa::LayerKind::OUT ? "OUT" : q.sgn ? "SIF" : "IF"},
                         {"n_out", q.n_out},
                         {"F", q.F},
                         {"clipped", q.clipped},

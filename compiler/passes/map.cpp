@@ -13,7 +13,8 @@ void time_batch(ir::LoweredModel& m, ir::QNetwork& n, const arch::ArchSpec& a);
 // docs/architecture.md, "Dataflows": every layer runs time_batched (the one policy so far; the
 // ISA carries the order per layer). A window of W steps × B samples needs W·B psum registers
 // per lane, and the spike buffer keeps W steps of every sample's spike vectors of the packet
-// (signed inputs 2 bits, IF outputs 1 bit), because layer l finishes its window before l+1.
+// (signed inputs 2 bits, IF outputs 1 bit, signed IF outputs 2), because layer l finishes its
+// window before l+1.
 namespace {
 void time_batch(ir::LoweredModel& m, ir::QNetwork& n, const arch::ArchSpec& a) {
   const arch::TimeBatchSpec& tb = a.time_batch;
@@ -24,7 +25,7 @@ void time_batch(ir::LoweredModel& m, ir::QNetwork& n, const arch::ArchSpec& a) {
          a.name, tb.psum_entries, W, B, W * B);
   uint64_t bits = 2 * uint64_t{n.n_inputs};
   for (const auto& q : n.layers)
-    if (q.kind == isa::LayerKind::IF) bits += q.n_out;
+    if (q.kind == isa::LayerKind::IF) bits += (q.sgn ? 2u : 1u) * q.n_out;
   const uint64_t need = W * ((uint64_t{a.packet.samples} * bits + 7) / 8);
   if (need > tb.spike_buffer_bytes)
     fail("map: {} network needs {} B of spike buffer (time_window {} x packet.samples {} x {} bits), "
@@ -65,7 +66,8 @@ void map_to_arch(ir::LoweredModel& m, const arch::ArchSpec& a) {
         s.begin = static_cast<int>(lo);
         s.n = static_cast<int>(mc);
         s.weight_bytes = (mc * q.fan_in() * m.weight_bits + 7) / 8 + 4 * mc;  // weights + int32 biases
-        s.vmem_bytes = q.kind == isa::LayerKind::IF ? (mc * m.vmem_bits + 7) / 8 : mc * 6;
+        s.vmem_bytes = q.kind == isa::LayerKind::IF ? (mc * (m.vmem_bits + (q.sgn ? isa::kCountBits : 0)) + 7) / 8
+                                                    : mc * 6;
         if (s.weight_bytes > a.weight_sram.size_bytes)
           fail("map: {} layer {} ('{}') needs {} B of weight SRAM, core {} has {} B", n.name, l, q.name,
                s.weight_bytes, c, a.weight_sram.size_bytes);

@@ -29,7 +29,7 @@ uint32_t choose_F(double max_abs_w, double max_abs_b, isa::LayerKind kind, uint3
   return static_cast<uint32_t>(std::max(F, 0));
 }
 
-ir::LayerBound bound_layer(const ir::QLayer& q, uint32_t T, uint32_t vmem_bits) {
+ir::LayerBound bound_layer(const ir::QLayer& q, uint32_t T, uint32_t vmem_bits, const std::vector<bool>& signed_layers) {
   ir::LayerBound r;
   const bool is_if = q.kind == isa::LayerKind::IF;
   r.rail_min = is_if ? num::vmem_min(static_cast<int>(vmem_bits)) : num::kAccMin;
@@ -43,7 +43,8 @@ ir::LayerBound bound_layer(const ir::QLayer& q, uint32_t T, uint32_t vmem_bits) 
     for (const auto& s : q.src)
       for (uint32_t j = 0; j < s.n; ++j) {
         const int64_t w = q.W[(size_t{s.row} + j) * q.n_out + o];
-        if (s.kind == isa::SrcKind::INPUT) {  // an input spikes +1 or −1
+        const bool pm = s.kind == isa::SrcKind::INPUT || (s.layer < signed_layers.size() && signed_layers[s.layer]);
+        if (pm) {  // an input or a signed layer spikes +1 or −1
           up += std::llabs(w);
           dn -= std::llabs(w);
         } else {  // a layer spike is 0 or 1
@@ -71,6 +72,9 @@ ir::LayerBound bound_layer(const ir::QLayer& q, uint32_t T, uint32_t vmem_bits) 
           nmax = std::max(zmax - thr, thr - 1);
           nmin = std::min<int64_t>(zmin, 0);
         }
+        // Signed: z < 0 with a positive count fires −1 and keeps z + 2^F ∈ [zmin + 2^F, 2^F),
+        // inside the interval below whenever a +1 was possible: the neuron can only have fired
+        // if zmax ≥ 2^F at an earlier step, and then every later zmax ≥ 2^F − 1 + up ≥ 2^F.
         if (nmax == vmax && nmin == vmin) break;  // fixed point: later steps repeat this one
         vmax = nmax;
         vmin = nmin;
@@ -108,11 +112,6 @@ ir::LoweredModel quantize(const ir::SnnModel& m, const QuantizeSpec& spec) {
   out.vmem_bits = spec.vmem_bits;
   out.model_meta = m.meta;
   if (m.nets.empty() || m.nets.size() > 2) fail("quantize: {} networks (expected 1 or 2)", m.nets.size());
-  for (const auto& n : m.nets)
-    for (const auto& L : n.layers)
-      if (L.signed_spikes)
-        fail("quantize: layer '{}' has signed spikes (convert --neuron signed), which the ISA does not have: "
-             "run it on the reference backend (render --backend reference --model SNN)", L.name);
   const int64_t wlo = num::weight_min(static_cast<int>(spec.weight_bits));
   const int64_t whi = num::weight_max(static_cast<int>(spec.weight_bits));
   for (size_t ni = 0; ni < m.nets.size(); ++ni) {
@@ -133,6 +132,7 @@ ir::LoweredModel quantize(const ir::SnnModel& m, const QuantizeSpec& spec) {
       ir::QLayer q;
       q.name = L.name;
       q.kind = L.kind == ir::SnnLayerKind::IF ? isa::LayerKind::IF : isa::LayerKind::OUT;
+      q.sgn = L.signed_spikes;
       q.n_out = static_cast<uint32_t>(L.n_out);
       uint32_t row = 0;
       for (const auto& s : L.src) {
@@ -160,9 +160,11 @@ ir::LoweredModel quantize(const ir::SnnModel& m, const QuantizeSpec& spec) {
       }
       return q;
     };
+    std::vector<bool> signed_layers;
+    for (const auto& L : sn.layers) signed_layers.push_back(L.signed_spikes);
     for (const auto& L : sn.layers) {
       ir::QLayer q = lower(L);
-      q.bound = bound_layer(q, out.T, spec.vmem_bits);
+      q.bound = bound_layer(q, out.T, spec.vmem_bits, signed_layers);
       qn.layers.push_back(std::move(q));
     }
     if (sn.has_direct()) qn.direct = lower(sn.direct);

@@ -5,6 +5,7 @@
 #include "compiler/ir/snn.hpp"
 
 #include <cstdint>
+#include <vector>
 
 namespace spikenerf::passes {
 
@@ -18,10 +19,11 @@ struct QuantizeSpec {
 // headroom (IF: |b|·2^F ≤ 2^(vb−2) and F ≤ vb − 2; OUT: |b|·2^F ≤ 2^30 and F ≤ 46); F ≥ 0.
 uint32_t choose_F(double max_abs_w, double max_abs_b, isa::LayerKind kind, uint32_t weight_bits, uint32_t vmem_bits);
 
-// Worst case over T steps of every neuron of `q` (inputs spike ±1, IF sources 0/1, every
-// source spiking at every step with the worst sign), as an interval recurrence that follows
-// the reset by subtraction and the clamp. Sound: if !sat_reachable no input saturates.
-ir::LayerBound bound_layer(const ir::QLayer& q, uint32_t T, uint32_t vmem_bits);
+// Worst case over T steps of every neuron of `q` (inputs and signed IF sources spike ±1, IF
+// sources 0/1, every source spiking at every step with the worst sign), as an interval
+// recurrence that follows the reset by subtraction (and, signed, the −1 branch) and the clamp. Sound: if !sat_reachable no input saturates.
+ir::LayerBound bound_layer(const ir::QLayer& q, uint32_t T, uint32_t vmem_bits,
+                           const std::vector<bool>& signed_layers = {});  // per layer of the network
 
 ir::LoweredModel quantize(const ir::SnnModel& m, const QuantizeSpec& spec);
 

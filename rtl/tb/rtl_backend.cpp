@@ -488,6 +488,9 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
     fail("rtl: program was compiled for arch hash {:#018x}, but arch {} has hash {:#018x}", m.prog.arch_hash,
          m.arch.name, arch::arch_hash(m.arch));
   if (m.arch.kind != arch::Kind::SNN) fail("rtl: arch {}: kind must be snn, not ann", m.arch.name);
+  if (isa::uses_signed(m.prog))
+    fail("rtl: the program has signed-spike layers (format version 3), which the RTL does not run yet: "
+         "use --backend golden");
   m.regs = arch_regs(m.arch);
   m.model = rtl_model_for(m.prog);
   m.check_fits();

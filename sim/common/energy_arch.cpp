@@ -52,17 +52,28 @@ uint64_t neurons_on(uint64_t n_out, uint32_t cores, uint32_t c) {
   const uint64_t lo = n_c * c;
   return lo >= n_out ? 0 : std::min<uint64_t>(n_c, n_out - lo);
 }
-// Bits a layer step reads from the spike buffer (signed inputs are 2 bits: fire and sign).
-uint64_t src_bits(const isa::LayerDesc& d) {
+// Bits a layer step reads from the spike buffer (signed inputs and signed IF layers are 2 bits:
+// fire and sign).
+uint64_t src_bits(const isa::Network& n, const isa::LayerDesc& d) {
   uint64_t b = 0;
-  for (const auto& s : d.src) b += uint64_t{s.n} * (s.kind == isa::SrcKind::INPUT ? 2 : 1);
+  for (const auto& s : d.src) b += uint64_t{s.n} * (s.kind == isa::SrcKind::INPUT || n.layers[s.layer].sgn ? 2 : 1);
   return b;
 }
 uint64_t spike_vector_bits(const isa::Network& n) {
   uint64_t b = 2 * uint64_t{n.consts.n_inputs};
   for (const auto& d : n.layers)
-    if (d.kind == isa::LayerKind::IF) b += d.n_out;
+    if (d.kind == isa::LayerKind::IF) b += (d.sgn ? 2u : 1u) * d.n_out;
   return b;
+}
+// The share of neuron updates (and vmem words) that belong to signed IF layers: every layer
+// updates n_out neurons per (step, sample), so the share is Σ_signed n_out / Σ n_out. Their
+// vmem word holds the kCountBits net count beside the membrane, and their update adds a
+// second compare (z < 0) and a count increment or decrement (docs/isa.md, LAYER).
+double signed_share(const isa::Program& p) {
+  double all = 0, sg = 0;
+  for (const auto& net : p.nets)
+    for (const auto& d : net.layers) all += d.n_out, sg += d.sgn ? d.n_out : 0;
+  return all > 0 ? sg / all : 0.0;
 }
 uint64_t input_bits_per_sample(const isa::Network& n) {
   return uint64_t{n.consts.n_inputs} * (n.consts.coding == isa::Coding::DETERMINISTIC ? 64 : 32);
@@ -99,7 +110,7 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
   // every shipped model; the counters are summed over networks).
   double words = 0, srd = 0, swr = 0, inrd = 0, inwr = 0;
   for (const auto& net : p.nets) {
-    for (const auto& d : net.layers) words += d.n_out, srd += static_cast<double>(src_bits(d));
+    for (const auto& d : net.layers) words += d.n_out, srd += static_cast<double>(src_bits(net, d));
     swr += static_cast<double>(spike_vector_bits(net));
     inrd += 32.0 * net.consts.n_inputs;
     if (net.consts.coding == isa::Coding::DETERMINISTIC) inrd += 32.0 * net.consts.n_inputs, inwr += 32.0 * net.consts.n_inputs;
@@ -110,8 +121,9 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
   const double layer_scale = words > 0 && steps > 0 ? static_cast<double>(c.bias_add) / (words * steps) : 1.0;
   x.weight_rd = static_cast<double>(c.weight_reads) * a.weight_bits;
   x.bias_rd = static_cast<double>(c.bias_add) * 32;
-  x.vmem_rd = static_cast<double>(c.vmem_reads) * a.vmem_bits;
-  x.vmem_wr = static_cast<double>(c.vmem_writes) * a.vmem_bits;
+  const double vword = a.vmem_bits + isa::kCountBits * signed_share(p);  // mean vmem word bits
+  x.vmem_rd = static_cast<double>(c.vmem_reads) * vword;
+  x.vmem_wr = static_cast<double>(c.vmem_writes) * vword;
   x.spike_rd = steps * srd * layer_scale;
   x.spike_wr = steps * swr;
   x.input_rd = steps * inrd;
@@ -121,6 +133,7 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
   x.psum.bits = 32, x.psum.bytes = 4;
   x.adds = static_cast<double>(c.ac);
   x.neuron_updates = static_cast<double>(c.bias_add);
+  x.signed_updates = x.neuron_updates * signed_share(p);
   x.direct_macs = static_cast<double>(c.mac);
   x.rng_calls = static_cast<double>(c.rng_calls);
   for (const auto& net : p.nets)
@@ -189,7 +202,7 @@ static double gated_leakage_j(const SnnAccesses& x, const isa::Program& p, const
       for (const auto& d : net.layers) {
         const uint64_t m = neurons_on(d.n_out, a.cores, c);
         wbytes += m * d.fan_in() * a.weight_bits / 8;
-        v += m * a.packet.samples * a.vmem_bits / 8;
+        v += m * a.packet.samples * (a.vmem_bits + (d.sgn ? isa::kCountBits : 0)) / 8;
       }
       vbytes = std::max(vbytes, v);
     }
@@ -220,7 +233,8 @@ ArchEnergy snn_price(const SnnAccesses& x, const isa::Program& p, const arch::Ar
   pc["registers"] = rf;
   // AC lanes: one int32 add per AC; per neuron update one bias add and one threshold compare
   // (the reset subtract is the compare's result).
-  pc["ac_lanes"] = x.adds * t.add_j(kPsumBits) + x.neuron_updates * (t.add_j(a.vmem_bits) + t.cmp_j(a.vmem_bits));
+  pc["ac_lanes"] = x.adds * t.add_j(kPsumBits) + x.neuron_updates * (t.add_j(a.vmem_bits) + t.cmp_j(a.vmem_bits)) +
+                  x.signed_updates * (t.cmp_j(a.vmem_bits) + t.add_j(isa::kCountBits));
   pc["encoder"] = x.rng_calls * (t.rng_hash.energy_j + t.cmp_j(32)) + x.det_encodes * t.add_j(32);
   // Direct input layer (issue 13): one weight_bits multiply, a 64-bit accumulate and one weight
   // read per MAC of the host-side first layer (Counters::mac; 0 without one).
@@ -394,8 +408,11 @@ json break_even_json(const Counters& c, const isa::Program& p, const arch::ArchS
     const double n_c = static_cast<double>((d.n_out + a.cores - 1) / a.cores);
     const double ch = std::ceil(n_c / a.lanes_per_core);
     const double A = no * e_ac + p_snn * ch * static_cast<double>(wf);
-    double Bt = no * e_upd + static_cast<double>(src_bits(d)) * per_bit_rd(st, b.spike_bytes) + p_snn * ch * (1.0 + vm);
-    if (d.kind == isa::LayerKind::IF) Bt += no * per_bit_wr(st, b.spike_bytes);
+    double Bt = no * e_upd + static_cast<double>(src_bits(net, d)) * per_bit_rd(st, b.spike_bytes) + p_snn * ch * (1.0 + vm);
+    if (d.kind == isa::LayerKind::IF) Bt += (d.sgn ? 2 : 1) * no * per_bit_wr(st, b.spike_bytes);
+    if (d.sgn)
+      Bt += no * (isa::kCountBits * (bits_read(st, a.vmem_sram) + bits_write(st, a.vmem_sram)) + st.cmp_j(a.vmem_bits) +
+                  st.add_j(isa::kCountBits));
     const double e_ann = (static_cast<double>(tl.macs) * e_mac +
                           static_cast<double>(tl.batches * tl.fan_in * d.n_out) * awb * bits_read(at, ann.weight_sram) +
                           static_cast<double>(tl.samples * tl.fan_in * tl.tiles) * awb * bits_read(at, ann.vmem_sram) +

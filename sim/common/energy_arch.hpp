@@ -58,6 +58,7 @@ struct SnnAccesses {
   // Units (operations).
   double adds = 0;           // one per AC (psum += w)
   double neuron_updates = 0; // bias add + threshold compare
+  double signed_updates = 0; // of them, signed IF updates: + a second compare and a count add
   double direct_macs = 0;    // MACs of a direct input layer (Counters::mac), priced as MACs
   double rng_calls = 0, det_encodes = 0;  // encoder: hash + compare, or accumulator add
   double spikes = 0, input_spikes = 0;    // FIFO write/read, router hops

@@ -105,6 +105,7 @@ void GoldenCore::clear_sample(int p) {
     const size_t n = net_.layers[l].n_out;
     if (!st_.v[l].empty()) std::fill_n(st_.v[l].begin() + ps * n, n, 0);
     if (!st_.s[l].empty()) std::fill_n(st_.s[l].begin() + ps * n, n, 0);
+    if (!st_.cnt[l].empty()) std::fill_n(st_.cnt[l].begin() + ps * n, n, 0);
     if (!st_.acc[l].empty()) std::fill_n(st_.acc[l].begin() + ps * n, n, 0);
   }
   std::fill_n(st_.enc.begin() + ps * n_in_, n_in_, 0u);
@@ -162,30 +163,20 @@ void GoldenCore::layer_step(int p, const TraceOp& op, std::vector<int32_t>& psum
   uint32_t trow = 0;  // the trace's row: source segments concatenated
   if (trace_) trace_->ran(p, l, t);
   for (const auto& seg : d.src) {
-    if (seg.kind == SrcKind::INPUT) {
-      const int8_t* sp = st_.sin.data() + ps * n_in_ + seg.begin;
-      for (uint32_t j = 0; j < seg.n; ++j) {
-        if (sp[j] == 0) continue;
-        const int16_t* __restrict row = W + (size_t{seg.row} + j) * n;
-        ++n_spk;
-        if (trace_) trace_->spike(p, l, trow + j, t);
-        if (tb) first_use(trow + j);
-        if (sp[j] > 0)
-          for (size_t o = 0; o < n; ++o) psum[o] += row[o];
-        else
-          for (size_t o = 0; o < n; ++o) psum[o] -= row[o];
-      }
-    } else {
-      const size_t sn = net_.layers[seg.layer].n_out;
-      const uint8_t* sp = st_.s[seg.layer].data() + ps * sn + seg.begin;
-      for (uint32_t j = 0; j < seg.n; ++j) {
-        if (!sp[j]) continue;
-        const int16_t* __restrict row = W + (size_t{seg.row} + j) * n;
-        ++n_spk;
-        if (trace_) trace_->spike(p, l, trow + j, t);
-        if (tb) first_use(trow + j);
+    // A spike is +1 or −1 (inputs, signed layers) and adds or subtracts its weight row.
+    const int8_t* sp = seg.kind == SrcKind::INPUT
+                           ? st_.sin.data() + ps * n_in_ + seg.begin
+                           : st_.s[seg.layer].data() + ps * net_.layers[seg.layer].n_out + seg.begin;
+    for (uint32_t j = 0; j < seg.n; ++j) {
+      if (sp[j] == 0) continue;
+      const int16_t* __restrict row = W + (size_t{seg.row} + j) * n;
+      ++n_spk;
+      if (trace_) trace_->spike(p, l, trow + j, t);
+      if (tb) first_use(trow + j);
+      if (sp[j] > 0)
         for (size_t o = 0; o < n; ++o) psum[o] += row[o];
-      }
+      else
+        for (size_t o = 0; o < n; ++o) psum[o] -= row[o];
     }
     trow += seg.n;
   }
@@ -221,7 +212,8 @@ void GoldenCore::layer_step(int p, const TraceOp& op, std::vector<int32_t>& psum
     const int64_t hi = num::vmem_max(static_cast<int>(net_.consts.vmem_bits));
     const int64_t thr = int64_t{1} << d.thr_exp;
     num::Vmem* v = st_.v[l].data() + ps * n;
-    uint8_t* s = st_.s[l].data() + ps * n;
+    int8_t* s = st_.s[l].data() + ps * n;
+    uint16_t* cn = d.sgn ? st_.cnt[l].data() + ps * n : nullptr;
     uint64_t fired = 0;
     for (size_t o = 0; o < n; ++o) {
       int64_t z = int64_t{v[o]} + B[o] + psum[o];
@@ -232,10 +224,20 @@ void GoldenCore::layer_step(int p, const TraceOp& op, std::vector<int32_t>& psum
         z = hi;
         ++sats;
       }
-      const bool f = z >= thr;  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
-      s[o] = f;
-      v[o] = static_cast<num::Vmem>(f ? z - thr : z);
-      fired += f;
+      if (z >= thr) {  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
+        s[o] = 1;
+        v[o] = static_cast<num::Vmem>(z - thr);
+        if (cn) ++cn[o];  // c ≤ t ≤ 8191
+        ++fired;
+      } else if (cn && z < 0 && cn[o] > 0) {  // signed: take one earlier spike back (z + 2^F < 2^F)
+        s[o] = -1;
+        v[o] = static_cast<num::Vmem>(z + thr);
+        --cn[o];
+        ++fired;
+      } else {
+        s[o] = 0;
+        v[o] = static_cast<num::Vmem>(z);
+      }
     }
     c.spikes += fired;
     c.spikes_per_layer[l] += fired;
@@ -332,11 +334,13 @@ void GoldenCore::run(const FixedBatch& b, Counters& c) {
   st_.v.assign(L, {});
   st_.acc.assign(L, {});
   st_.s.assign(L, {});
+  st_.cnt.assign(L, {});
   for (size_t l = 0; l < L; ++l) {
     const size_t n = net_.layers[l].n_out * ps;
     if (net_.layers[l].kind == LayerKind::IF) {
       st_.v[l].assign(n, 0);
       st_.s[l].assign(n, 0);
+      if (net_.layers[l].sgn) st_.cnt[l].assign(n, 0);
     } else {
       st_.acc[l].assign(n, 0);
     }

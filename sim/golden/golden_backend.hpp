@@ -16,12 +16,13 @@ namespace spikenerf::sim {
 
 // Per-sample architectural state after a run (docs/isa.md, "Architectural state").
 // Per layer l, arrays are n_samples × n_out of l, sample-major; empty where the kind does not
-// have them (v and s for IF, acc for OUT).
+// have them (v and s for IF, cnt for signed IF, acc for OUT).
 struct GoldenState {
   int n_samples = 0;
   std::vector<std::vector<num::Vmem>> v;
   std::vector<std::vector<num::Acc>> acc;
-  std::vector<std::vector<uint8_t>> s;  // spikes of the last step a sample executed
+  std::vector<std::vector<int8_t>> s;   // spikes of the last step a sample executed (−1 signed only)
+  std::vector<std::vector<uint16_t>> cnt;  // net spike count c of a signed IF layer (else empty)
   std::vector<uint32_t> enc;            // n_samples × n_inputs (deterministic encoder)
   std::vector<int8_t> sin;              // n_samples × n_inputs, last step's input spikes
   std::vector<uint8_t> active;

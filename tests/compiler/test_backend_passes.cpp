@@ -66,6 +66,10 @@ TEST(Quantize, BoundAnalysisByHand) {
   b = passes::bound_layer(q, 1, 32);
   EXPECT_EQ(b.z_max, 4);   // 1 + 3
   EXPECT_EQ(b.z_min, 0);   // 1 − 1
+  // A signed source layer (issue 13) spikes ±1 again: the input bounds of step 1.
+  b = passes::bound_layer(q, 1, 32, {true});
+  EXPECT_EQ(b.z_max, 5);
+  EXPECT_EQ(b.z_min, -3);
 }
 
 TEST(Quantize, WeightsRoundHalfAwayAtTheLayerScale) {

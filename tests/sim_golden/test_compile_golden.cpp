@@ -40,12 +40,16 @@ TEST(Quantize, SaturatingLayerIsFlaggedAndGoldenCountsIt) {
   EXPECT_EQ(g2.run(sim::random_batch(5, st.program, 0, 2, 4)).counters.saturations, 0u);
 }
 
-TEST(Quantize, BoundIsSoundOnRandomModels) {
-  // Whenever no layer is flagged, golden sees no saturation.
+// Whenever no layer is flagged, golden sees no saturation; with signed IF layers (issue 13) too,
+// whose −1 branch moves v up by 2^F and whose spikes reach the next layer as ±1.
+class QuantizeBound : public ::testing::TestWithParam<bool> {};
+
+TEST_P(QuantizeBound, IsSoundOnRandomModels) {
   int unflagged = 0, flagged = 0;
   for (uint64_t seed = 0; seed < 40; ++seed) {
     ir::SnnModel m = tiny_snn(seed, 1 + seed % 7, 1 + seed % 9, 0.2 + (seed % 5) * 0.3, 0.3 * (seed % 4), 8 + seed % 24,
                               4, (seed % 3) * 0.6);
+    for (auto& L : m.nets[0].layers) L.signed_spikes = GetParam() && L.kind == ir::SnnLayerKind::IF;
     passes::CompileOptions o;
     o.vmem_bits = 8 + static_cast<uint32_t>(seed % 12);
     o.weight_bits = 4 + static_cast<uint32_t>(seed % 13);
@@ -63,6 +67,21 @@ TEST(Quantize, BoundIsSoundOnRandomModels) {
   }
   EXPECT_GT(unflagged, 5);
   EXPECT_GT(flagged, 5);
+}
+
+INSTANTIATE_TEST_SUITE_P(Neurons, QuantizeBound, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "Signed" : "If"; });
+
+// A signed SNN layer lowers to a signed descriptor (format version 3) and golden runs it.
+TEST(Quantize, SignedLayersReachTheProgram) {
+  ir::SnnModel m = tiny_snn(3, 4, 5, 0.5, 0.1, 16, 16, 0.0);
+  m.nets[0].layers[0].signed_spikes = true;
+  const isa::Program p = passes::compile_snn(m, test_arch(), {});
+  EXPECT_TRUE(p.nets[0].layers[0].sgn);
+  for (size_t l = 1; l < p.nets[0].layers.size(); ++l) EXPECT_FALSE(p.nets[0].layers[l].sgn);
+  EXPECT_EQ(p.meta["nets"][0]["layers"][0]["kind"], "SIF");
+  sim::GoldenBackend g(p);
+  EXPECT_GT(g.run(sim::random_batch(5, p, 0, 2, 4)).counters.spikes, 0u);
 }
 
 }  // namespace

@@ -72,6 +72,34 @@ TEST(GoldenExact, SeveralThresholdsInOneStepFireOnce) {
   EXPECT_EQ(c.spikes, 3u);
 }
 
+TEST(GoldenExact, SignedNeuronTakesBackASpikeOnlyWhileItsCountIsPositive) {
+  // docs/isa.md, LAYER, signed IF. Two inputs at rates 2^30 and −2^29 (deterministic coding):
+  // input 0 fires +1 at t = 2, 4, 6, 8, input 1 fires −1 at t = 4, 8. Layer h: F = 2 (V_th 4),
+  // W = (4, 10), b = 0, so its drive is +4 at t = 2, 6 and 4 − 10 = −6 at t = 4, 8.
+  //   IF:     t2 z 4 fire, v 0; t4 v −6; t6 v −2; t8 v −8: 1 spike, count 1, v −8.
+  //   signed: t2 z 4 fire +1, v 0, c 1; t4 z −6 < 0, c 1: fire −1, v −6 + 4 = −2, c 0;
+  //           t6 z 2, v 2; t8 z −4 < 0 but c 0: no spike, v −4. 2 spikes, net 0.
+  // OUT (W = 1 on its 4 neurons) integrates the net count, ±1 per spike.
+  for (const bool sgn : {false, true}) {
+    SCOPED_TRACE(sgn ? "signed" : "IF");
+    TinyLayer h{LayerKind::IF, 1, 2, {inputs(0, 2)}, {4, 10}, {0}, sgn};
+    TinyLayer o{LayerKind::OUT, 4, 0, {from(0, 0, 1)}, {1, 1, 1, 1}, {0, 0, 0, 0}};
+    auto p = test::tiny_program(2, {h, o}, 8, 8, 1, 1, 1);
+    sim::GoldenCore core(p.nets[0]);
+    sim::Counters c;
+    core.run(test::fixed_batch(1, 1, 2, {int32_t{1} << 30, -(int32_t{1} << 29)}, {0}), c);
+    EXPECT_EQ(c.input_spikes, 6u);
+    EXPECT_EQ(core.state().v[0][0], sgn ? -4 : -8);
+    EXPECT_EQ(core.state().acc[1][0], sgn ? 0 : 1);
+    EXPECT_EQ(c.spikes_per_layer[0], sgn ? 2u : 1u);
+    EXPECT_EQ(c.ac_per_layer[1], sgn ? 8u : 4u);  // a −1 spike costs its fan-out like a +1
+    EXPECT_EQ(core.state().cnt[0].size(), sgn ? 1u : 0u);
+    if (sgn) {
+      EXPECT_EQ(core.state().cnt[0][0], 0u);
+    }
+  }
+}
+
 TEST(GoldenExact, VmemSaturatesAtBothRailsAndIsCounted) {
   // vmem_bits = 8: Vmem ∈ [−128, 127]; F = 6 (V_th = 64).
   // Neuron 0 bias +100: z = 100 → fire, v = 36; z = 136 → 127 (sat) → fire, v = 63;

@@ -88,8 +88,8 @@ TEST(ProgramFile, HeaderErrors) {
   b[0] = 'X';
   expect_error(error_of(b), "bad magic");
   b = good;
-  put_u32(b, 4, 3);
-  expect_error(error_of(b), "unknown version 3 (expected 1 or 2)");
+  put_u32(b, 4, 4);
+  expect_error(error_of(b), "unknown version 4 (expected 1, 2 or 3)");
   b = good;
   b[b.size() - 3] ^= 0x10;  // a META byte
   expect_error(error_of(b), "CRC32 mismatch");
@@ -102,6 +102,28 @@ TEST(ProgramFile, HeaderErrors) {
   expect_error(error_of(good, uint64_t{0x1234}), "architecture mismatch");
   EXPECT_EQ(error_of(good, base_program().arch_hash), "(accepted)");
   EXPECT_EQ(error_of(good), "(accepted)");  // no architecture given: not checked
+}
+
+// Signed spikes (issue 13): descriptor word 0 bit 8, written as version 3 only when a layer has
+// them; an older version with the bit set, or the bit on an OUT layer, is refused in one line.
+TEST(ProgramFile, SignedLayersNeedVersion3) {
+  isa::Program p = base_program();
+  EXPECT_EQ(get_u32(isa::serialize_program(p), 4), 1u);
+  p.nets[0].layers[0].sgn = true;
+  const std::string v3 = isa::serialize_program(p);
+  EXPECT_EQ(get_u32(v3, 4), 3u);
+  const isa::Program q = isa::parse_program(v3, "v3.snp");
+  EXPECT_TRUE(q.nets[0].layers[0].sgn);
+  EXPECT_FALSE(q.nets[0].layers.back().sgn);
+  EXPECT_EQ(isa::serialize_program(q), v3);
+  const size_t w0 = section_at(v3, isa::Section::LAYERS) + 16;
+  EXPECT_EQ(get_u32(v3, w0), 0x100u);  // kind IF (0) | signed
+  std::string b = v3;
+  put_u32(b, 4, 2);
+  fix_crc(b);
+  expect_error(error_of(b), "signed spikes need program format version 3 (the header says 2)");
+  expect_error(error_of(mutated([](isa::Program& m) { m.nets[0].layers.back().sgn = true; })),
+               "signed spikes on an OUT layer");
 }
 
 TEST(ProgramFile, SectionErrors) {

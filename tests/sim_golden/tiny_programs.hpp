@@ -15,6 +15,7 @@ struct TinyLayer {
   std::vector<isa::Segment> src;  // rows are assigned consecutively
   std::vector<int16_t> W;         // fan_in × n_out
   std::vector<int32_t> b;         // n_out
+  bool sgn = false;               // signed spikes (IF only)
 };
 
 // One network; `sigma`/`rgb` name OUT layers (rgb needs 3 neurons from rgb_neuron).
@@ -35,6 +36,7 @@ inline isa::Program tiny_program(uint32_t n_inputs, std::vector<TinyLayer> layer
     d.kind = tl.kind;
     d.n_out = tl.n_out;
     d.thr_exp = tl.thr_exp;
+    d.sgn = tl.sgn;
     d.w_off = static_cast<uint32_t>(n.weights.size());
     d.b_off = static_cast<uint32_t>(n.biases.size());
     uint32_t row = 0;

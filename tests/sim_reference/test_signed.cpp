@@ -1,7 +1,7 @@
 // Signed spikes (issue 13, `convert --neuron signed`, docs/numerics.md "Signed spikes"): an IF
 // neuron that may also fire −1 while its net count is positive takes back an early overshoot,
-// downstream layers subtract its weight row, the SNN file keeps the flag (version 2), and the ISA
-// path refuses it with one line instead of running it as a plain IF layer.
+// downstream layers subtract its weight row, the SNN file keeps the flag (version 2), and so does
+// quantize (the ISA's signed IF layers; golden's hand trace is in tests/sim_golden).
 #include "compiler/ir/snn.hpp"
 #include "compiler/passes/quantize.hpp"
 #include "sim/reference/reference_backend.hpp"
@@ -82,7 +82,7 @@ TEST(Signed, NeverTakesBackASpikeItDidNotFire) {
   EXPECT_EQ(r.counters.spikes_per_layer[0], 0u);
 }
 
-TEST(Signed, SnnFileKeepsTheNeuronAndTheIsaPathRefusesIt) {
+TEST(Signed, SnnFileAndQuantizeKeepTheNeuron) {
   const TempDir dir("signed");
   const std::string ps = dir.file("s.snn"), pp = dir.file("p.snn");
   ir::save_snn(ps, overshoot(true));
@@ -93,14 +93,9 @@ TEST(Signed, SnnFileKeepsTheNeuronAndTheIsaPathRefusesIt) {
   EXPECT_DOUBLE_EQ(run(ls).values[0], 0.0);
   EXPECT_DOUBLE_EQ(run(lp).values[0], 1.0 / 8);
 
-  passes::QuantizeSpec q;
-  EXPECT_NO_THROW(passes::quantize(overshoot(false), q));
-  try {
-    passes::quantize(overshoot(true), q);
-    FAIL() << "quantize accepted a signed layer";
-  } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("layer 'h' has signed spikes"), std::string::npos) << e.what();
-  }
+  passes::QuantizeSpec q;  // the ISA path keeps the flag (isa::LayerDesc::sgn, format version 3)
+  EXPECT_FALSE(passes::quantize(overshoot(false), q).nets[0].layers[0].sgn);
+  EXPECT_TRUE(passes::quantize(overshoot(true), q).nets[0].layers[0].sgn);
   auto bad = overshoot(true);
   bad.nets[0].layers[1].signed_spikes = true;  // OUT layers have no spikes to sign
   EXPECT_THROW(ir::verify(bad.nets[0], "test"), Error);
