@@ -17,16 +17,19 @@ void MachineState::clear(const isa::Network& net, int n_samples, uint32_t n_slot
   v.resize(L);
   acc.resize(L);
   s.resize(L);
+  cnt.resize(L);
   for (size_t l = 0; l < L; ++l) {
     const size_t n = net.layers[l].n_out * P;
     if (net.layers[l].kind == isa::LayerKind::IF) {
       v[l].assign(n, 0);
       s[l].assign(n * slots, 0);
+      cnt[l].assign(net.layers[l].sgn ? n : 0, 0);
       acc[l].clear();
     } else {
       acc[l].assign(n, 0);
       v[l].clear();
       s[l].clear();
+      cnt[l].clear();
     }
   }
   enc.assign(P * net.consts.n_inputs, 0);

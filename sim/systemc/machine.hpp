@@ -33,8 +33,9 @@ struct MachineState {
   std::vector<std::vector<num::Acc>> acc;  // per layer (OUT)
   // Spike vectors of the steps of the current window (docs/isa.md, "Windows"): slot k is step
   // t + k; one slot without windows. Per layer (IF) slots × n_samples × n_out, and the inputs
-  // slots × n_samples × n_inputs.
-  std::vector<std::vector<uint8_t>> s;
+  // slots × n_samples × n_inputs. A spike is +1, or −1 of a signed IF layer (docs/isa.md, LAYER).
+  std::vector<std::vector<int8_t>> s;
+  std::vector<std::vector<uint16_t>> cnt;  // per signed IF layer, n_samples × n_out: the net count
   std::vector<uint32_t> enc;
   std::vector<int8_t> sin;
   std::vector<uint8_t> active;

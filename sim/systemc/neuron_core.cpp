@@ -33,28 +33,18 @@ uint64_t NeuronCore::accumulate(size_t p, uint32_t k, std::vector<uint8_t>* rows
   uint32_t trow = 0;
   const int16_t* W = net.weights.data() + d.w_off;
   for (const auto& seg : d.src) {
-    if (seg.kind == SrcKind::INPUT) {
-      const int8_t* sp = st.sin.data() + ps * n_in + seg.begin;
-      for (uint32_t j = 0; j < seg.n; ++j) {
-        if (sp[j] == 0) continue;
-        ++n_spk;
-        if (rows) (*rows)[trow + j] = 1;
-        const int16_t* row = W + (size_t{seg.row} + j) * n + lo;
-        if (sp[j] > 0)
-          for (size_t o = 0; o < m; ++o) psum[o] += row[o];
-        else
-          for (size_t o = 0; o < m; ++o) psum[o] -= row[o];
-      }
-    } else {
-      const size_t sn = net.layers[seg.layer].n_out;
-      const uint8_t* sp = st.s[seg.layer].data() + ps * sn + seg.begin;
-      for (uint32_t j = 0; j < seg.n; ++j) {
-        if (!sp[j]) continue;
-        ++n_spk;
-        if (rows) (*rows)[trow + j] = 1;
-        const int16_t* row = W + (size_t{seg.row} + j) * n + lo;
+    // A spike is +1 or −1 (inputs, signed layers) and adds or subtracts its weight row.
+    const int8_t* sp = seg.kind == SrcKind::INPUT ? st.sin.data() + ps * n_in + seg.begin
+                                                  : st.s[seg.layer].data() + ps * net.layers[seg.layer].n_out + seg.begin;
+    for (uint32_t j = 0; j < seg.n; ++j) {
+      if (sp[j] == 0) continue;
+      ++n_spk;
+      if (rows) (*rows)[trow + j] = 1;
+      const int16_t* row = W + (size_t{seg.row} + j) * n + lo;
+      if (sp[j] > 0)
         for (size_t o = 0; o < m; ++o) psum[o] += row[o];
-      }
+      else
+        for (size_t o = 0; o < m; ++o) psum[o] -= row[o];
     }
     trow += seg.n;
   }
@@ -76,18 +66,31 @@ void NeuronCore::update(size_t p, uint32_t k, uint32_t* fired, std::vector<std::
     const int64_t thr = int64_t{1} << d.thr_exp;
     num::Vmem* v = st.v[layer_].data() + p * n + lo;
     const size_t sbase = st.slot_sample(k, p) * n;
-    uint8_t* s = st.s[layer_].data() + sbase + lo;
+    int8_t* s = st.s[layer_].data() + sbase + lo;
+    uint16_t* cn = d.sgn ? st.cnt[layer_].data() + p * n + lo : nullptr;
     uint64_t total = 0;
     for (size_t o = 0; o < m; ++o) {
       bool sat = false;
       const int64_t z = num::sat(int64_t{v[o]} + B[o] + psum[o], vlo, vhi, sat);
       sats += sat;
-      const bool f = z >= thr;  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
-      s[o] = f && !ids;
-      if (f && ids) (*ids)[o / m_.cfg.tm.lanes].push_back(static_cast<uint32_t>((tb_ ? sbase : 0) + lo + o));
-      v[o] = static_cast<num::Vmem>(f ? z - thr : z);
-      fired[o / m_.cfg.tm.lanes] += f;
-      total += f;
+      int8_t f = 0;
+      if (z >= thr) {  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
+        f = 1;
+        v[o] = static_cast<num::Vmem>(z - thr);
+        if (cn) ++cn[o];
+      } else if (cn && z < 0 && cn[o] > 0) {  // signed: take one earlier spike back
+        f = -1;
+        v[o] = static_cast<num::Vmem>(z + thr);
+        --cn[o];
+      } else {
+        v[o] = static_cast<num::Vmem>(z);
+      }
+      s[o] = ids ? 0 : f;
+      if (f && ids)
+        (*ids)[o / m_.cfg.tm.lanes].push_back(static_cast<uint32_t>((tb_ ? sbase : 0) + lo + o) |
+                                                (f < 0 ? SpikeLink::kNegative : 0u));
+      fired[o / m_.cfg.tm.lanes] += f != 0;
+      total += f != 0;
     }
     c.spikes += total;
     c.spikes_per_layer[layer_] += total;
@@ -242,7 +245,7 @@ void NeuronCore::begin_step() {
     // Event: ids are neurons of this (step, sample)'s vector; time_batched: of the layer's
     // window slots (docs/architecture.md, "Dataflows").
     const isa::LayerDesc& d = m_.cfg.net->layers[layer_];
-    uint8_t* dst = d.kind == LayerKind::IF ? m_.st.s[layer_].data() : nullptr;
+    int8_t* dst = d.kind == LayerKind::IF ? m_.st.s[layer_].data() : nullptr;
     if (dst && !tb_) dst += m_.st.slot_sample(items_[i_].k, items_[i_].p) * d.n_out;
     link_.reset(dst);
   }

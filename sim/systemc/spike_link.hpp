@@ -4,7 +4,8 @@
 // A spike id enters when the router pops it from the core's FIFO, moves one register per
 // cycle (advance(), on the router's falling edge) and is delivered into the layer's spike
 // vector when it leaves the last one; the core's step ends only when none of its spikes would
-// still be in a register after the current cycle (persists()).
+// still be in a register after the current cycle (persists()). A −1 spike of a signed layer
+// travels with its sign, kNegative in the id (docs/isa.md, LAYER): the same registers and cycles.
 #include <cstdint>
 #include <vector>
 
@@ -12,8 +13,9 @@ namespace spikenerf::sim::sc {
 
 class SpikeLink {
  public:
+  static constexpr uint32_t kNegative = 1u << 31;
   // A new step: spikes go to `dst` (this sample's spike vector of the layer).
-  void reset(uint8_t* dst) {
+  void reset(int8_t* dst) {
     dst_ = dst;
     regs_.clear();
   }
@@ -23,7 +25,8 @@ class SpikeLink {
     size_t w = 0;
     for (size_t r = 0; r < regs_.size(); ++r) {
       if (--regs_[r].left == 0) {
-        dst_[regs_[r].id] = 1;
+        const uint32_t id = regs_[r].id;
+        dst_[id & ~kNegative] = (id & kNegative) ? -1 : 1;
         ++delivered_;
       } else {
         regs_[w++] = regs_[r];
@@ -45,7 +48,7 @@ class SpikeLink {
     uint64_t left;  // registers still to pass
   };
   std::vector<Reg> regs_;
-  uint8_t* dst_ = nullptr;
+  int8_t* dst_ = nullptr;
   uint64_t delivered_ = 0;
 };
 

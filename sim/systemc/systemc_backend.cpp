@@ -20,9 +20,6 @@ SystemcBackend::SystemcBackend(const isa::Program& p, const arch::ArchSpec& a, S
     : prog_(p), arch_(a), opt_(std::move(o)) {
   isa::validate_program(prog_, "systemc");
   if (arch_.kind != arch::Kind::SNN) fail("systemc: arch {}: kind must be snn, not ann", arch_.name);
-  if (isa::uses_signed(prog_))
-    fail("systemc: the program has signed-spike layers (format version 3), which this model does not run yet: "
-         "use --backend golden");
   if (arch_.cores > sc::kMaxCores)
     fail("systemc: arch {}: cores: {} exceeds the {} cores the model elaborates", arch_.name, arch_.cores,
          sc::kMaxCores);

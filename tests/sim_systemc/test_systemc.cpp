@@ -231,12 +231,15 @@ Case run_case(isa::Program p, uint64_t seed, std::mt19937_64& g, uint32_t par = 
 // Every case also runs cycle-stepped (no idle skipping): outputs and every timing counter
 // must be identical to the idle-skipping run, and the cores' per-step check of the stepped
 // count against the recurrence (an error of the run) must hold.
-TEST(SystemcProperty, BitIdenticalToGolden) {
+// Signed IF layers (issue 13, docs/isa.md version 3) run the same property on programs whose IF
+// layers are signed with probability ½ (fewer cases: the ISA path is the same but the sign).
+namespace {
+void bit_identical_cases(const isa::RandomProgramOptions& o, int want_cases) {
   int cases = 0;
-  for (uint64_t seed = 1; cases < 220; ++seed) {
+  for (uint64_t seed = 1; cases < want_cases; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937_64 g(seed * 0x9E3779B97F4A7C15ull);
-    const Case k = run_case(isa::random_program(seed), seed, g);
+    const Case k = run_case(isa::random_program(seed, o), seed, g);
     if (!k.ok) return;
     const BackendResult &want = k.want, &got = k.got, &ticked = k.ticked;
     ASSERT_EQ(got.values, want.values) << "seed " << seed;
@@ -256,7 +259,16 @@ TEST(SystemcProperty, BitIdenticalToGolden) {
     }
     ++cases;
   }
-  EXPECT_GE(cases, 200);
+  EXPECT_GE(cases, want_cases);
+}
+}  // namespace
+
+TEST(SystemcProperty, BitIdenticalToGolden) { bit_identical_cases({}, 220); }
+
+TEST(SystemcProperty, SignedLayersBitIdenticalToGolden) {
+  isa::RandomProgramOptions o;
+  o.signed_if = 0.5;
+  bit_identical_cases(o, 60);
 }
 
 // Issue 14: random programs rescheduled with random windows W, batches B and per-layer loop
@@ -266,13 +278,14 @@ TEST(SystemcProperty, BitIdenticalToGolden) {
 // With parallel steps (docs/architecture.md, "Parallel steps"): two thirds of the cases draw
 // P in 2..W and update units Pu in 1..B (from their own generator, so the cases of P = 1 are
 // those of before).
-TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
+namespace {
+void time_batched_cases(const isa::RandomProgramOptions& o, int want_cases) {
   int cases = 0, one_packet = 0, parallel = 0, units = 0;
   uint64_t saved = 0;
-  for (uint64_t seed = 1; cases < 60; ++seed) {
+  for (uint64_t seed = 1; cases < want_cases; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     std::mt19937_64 g(seed * 0x2545F4914F6CDD1Dull), gp(seed);
-    const isa::Program e = isa::random_program(seed);
+    const isa::Program e = isa::random_program(seed, o);
     const isa::LoopSchedule s = isa::random_schedule(g, e, 5, 4);
     const uint32_t par = s.window > 1 && gp() % 3 ? 2 + static_cast<uint32_t>(gp() % (s.window - 1)) : 1;
     const uint32_t upd = par > 1 ? 1 + static_cast<uint32_t>(gp() % s.batch) : 1;
@@ -302,10 +315,19 @@ TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) {
     }
     ++cases;
   }
-  EXPECT_GE(one_packet, 20);
-  EXPECT_GE(parallel, 20);
-  EXPECT_GE(units, 10);
+  EXPECT_GE(one_packet, want_cases / 3);
+  EXPECT_GE(parallel, want_cases / 3);
+  EXPECT_GE(units, want_cases / 6);
   EXPECT_GT(saved, 0u);
+}
+}  // namespace
+
+TEST(SystemcProperty, TimeBatchedBitIdenticalToGoldenBothModes) { time_batched_cases({}, 60); }
+
+TEST(SystemcProperty, SignedLayersTimeBatchedBitIdenticalToGoldenBothModes) {
+  isa::RandomProgramOptions o;
+  o.signed_if = 0.5;
+  time_batched_cases(o, 30);
 }
 
 // A hand count of one time_batched window (docs/architecture.md, "Dataflows"): the hand
