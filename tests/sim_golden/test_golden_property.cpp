@@ -78,6 +78,7 @@ struct Naive {
   std::vector<int64_t> raw;  // per sample × 4 (σ, r, g, b)
   std::vector<uint16_t> t_act;
   sim::Counters c;
+  uint64_t negative_spikes = 0;  // −1 spikes of signed IF layers
 };
 
 Naive naive_run(const isa::Program& p, const sim::FixedBatch& b) {
@@ -85,6 +86,7 @@ Naive naive_run(const isa::Program& p, const sim::FixedBatch& b) {
   const size_t P = static_cast<size_t>(b.n_samples()), NI = n.consts.n_inputs, L = n.layers.size();
   std::vector<std::vector<std::vector<int64_t>>> state(L, std::vector<std::vector<int64_t>>(P));
   std::vector<std::vector<std::vector<int>>> spk(L, std::vector<std::vector<int>>(P));
+  std::vector<std::vector<std::vector<int64_t>>> cnt(L, std::vector<std::vector<int64_t>>(P));  // signed
   std::vector<std::vector<uint32_t>> enc(P, std::vector<uint32_t>(NI));
   std::vector<std::vector<int>> sin(P, std::vector<int>(NI));
   std::vector<int> active(P, 1);
@@ -97,6 +99,7 @@ Naive naive_run(const isa::Program& p, const sim::FixedBatch& b) {
       for (size_t s = 0; s < P; ++s) {
         state[l][s].assign(n.layers[l].n_out, 0);
         spk[l][s].assign(n.layers[l].n_out, 0);
+        cnt[l][s].assign(n.layers[l].n_out, 0);
       }
     for (size_t s = 0; s < P; ++s) {
       enc[s].assign(NI, 0);
@@ -170,7 +173,14 @@ Naive naive_run(const isa::Program& p, const sim::FixedBatch& b) {
           if (d.kind == isa::LayerKind::IF && z >= (int64_t{1} << d.thr_exp)) {
             spk[in.a][s][o] = 1;
             state[in.a][s][o] = z - (int64_t{1} << d.thr_exp);
+            cnt[in.a][s][o]++;
             out.c.spikes++;
+          } else if (d.sgn && z < 0 && cnt[in.a][s][o] > 0) {
+            spk[in.a][s][o] = -1;
+            state[in.a][s][o] = z + (int64_t{1} << d.thr_exp);
+            cnt[in.a][s][o]--;
+            out.c.spikes++;
+            out.negative_spikes++;
           } else {
             spk[in.a][s][o] = 0;
             state[in.a][s][o] = z;
@@ -205,10 +215,16 @@ Naive naive_run(const isa::Program& p, const sim::FixedBatch& b) {
   return out;
 }
 
-TEST(GoldenProperty, MatchesNaiveInterpreterOnRandomPrograms) {
-  uint64_t total_sats = 0, total_stopped = 0, total_continued = 0, total_spikes = 0;
-  for (uint64_t seed = 0; seed < 150; ++seed) {
-    const isa::Program p = isa::random_program(seed);
+// Signed IF layers (issue 13, version 3): the same comparison on programs whose IF layers are
+// signed with probability ½; it must see −1 spikes, or it proves little.
+class GoldenProperty : public ::testing::TestWithParam<bool> {};
+
+TEST_P(GoldenProperty, MatchesNaiveInterpreterOnRandomPrograms) {
+  uint64_t total_sats = 0, total_stopped = 0, total_continued = 0, total_spikes = 0, total_negative = 0;
+  isa::RandomProgramOptions o;
+  o.signed_if = GetParam() ? 0.5 : 0.0;
+  for (uint64_t seed = 0; seed < (GetParam() ? 80u : 150u); ++seed) {
+    const isa::Program p = isa::random_program(seed, o);
     for (size_t net = 0; net < p.nets.size(); ++net) {
       const int rays = 1 + static_cast<int>(seed % 3), spr = 1 + static_cast<int>(seed % 5);
       const sim::FixedBatch b =
@@ -237,6 +253,7 @@ TEST(GoldenProperty, MatchesNaiveInterpreterOnRandomPrograms) {
       total_stopped += c.ets_stopped;
       total_continued += c.ets_continued;
       total_spikes += c.spikes;
+      total_negative += nv.negative_spikes;
     }
   }
   // The generator must exercise every path, or the comparison above proves little.
@@ -244,9 +261,14 @@ TEST(GoldenProperty, MatchesNaiveInterpreterOnRandomPrograms) {
   EXPECT_GT(total_stopped, 0u);
   EXPECT_GT(total_continued, 0u);
   EXPECT_GT(total_spikes, 1000u);
+  if (GetParam()) EXPECT_GT(total_negative, 100u);
+  else EXPECT_EQ(total_negative, 0u);
 }
 
-TEST(GoldenProperty, ThreadCountDoesNotChangeResults) {
+INSTANTIATE_TEST_SUITE_P(Neurons, GoldenProperty, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& i) { return i.param ? "Signed" : "If"; });
+
+TEST(GoldenThreads, ThreadCountDoesNotChangeResults) {
   isa::RandomProgramOptions o;
   o.max_T = 20;
   const isa::Program p = isa::random_program(77, o);
