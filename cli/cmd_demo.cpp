@@ -46,7 +46,7 @@ struct DemoSpec {
   int t_temp = 16;
   int threads = 2;
   // Issue 13: the QCFS model's row beside the float model's. "none" skips it; qcfs_T 0: T = L.
-  std::string qcfs_model;  // default: workloads/models/spheres_qcfs32_tandem.safetensors
+  std::string qcfs_model;  // default: workloads/models/spheres_qcfs32_signed.safetensors
   int qcfs_T = 0;
   // Issue 14: the dataflow model's W × B grid, run by golden on the systemc crop's samples.
   std::string df_windows = "1,2,4,8,16,32", df_batches = "1,2,4";
@@ -55,7 +55,7 @@ struct DemoSpec {
 // The QCFS model the demo runs, or "" for none.
 std::string qcfs_model_of(const DemoSpec& spec) {
   if (spec.qcfs_model == "none") return "";
-  return spec.qcfs_model.empty() ? std::string(SPIKENERF_SOURCE_DIR) + "/workloads/models/spheres_qcfs32_tandem.safetensors"
+  return spec.qcfs_model.empty() ? std::string(SPIKENERF_SOURCE_DIR) + "/workloads/models/spheres_qcfs32_signed.safetensors"
                                  : spec.qcfs_model;
 }
 
@@ -415,7 +415,7 @@ Registrar reg("demo", "the main job: default scene -> shipped model -> SNN -> pr
   sub.add_option("--t-temp", spec->t_temp, "ETS phase-1 steps")->capture_default_str()->check(CLI::Range(1, 8191));
   sub.add_option("--threads", spec->threads, "render threads")->capture_default_str()->check(CLI::Range(1, 256));
   sub.add_option("--qcfs-model", spec->qcfs_model,
-                 "QCFS model run beside the float one (default: workloads/models/spheres_qcfs32_tandem.safetensors; none: skip)");
+                 "QCFS model run beside the float one (default: workloads/models/spheres_qcfs32_signed.safetensors; none: skip)");
   sub.add_option("--qcfs-T", spec->qcfs_T, "its SNN time steps (default: its levels L)")->check(CLI::Range(1, 8191));
   sub.add_option("--dataflow-windows", spec->df_windows, "time windows W of the dataflow model run on the crop (comma list)")
       ->capture_default_str();

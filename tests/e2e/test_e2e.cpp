@@ -135,14 +135,14 @@ void report_agrees_with_its_sources() {
     ASSERT_TRUE(s.at(k).is_number()) << k;
     EXPECT_TRUE(std::isfinite(s.at(k).get<double>()) && s.at(k).get<double>() > 0) << k;
   }
-  // Issue 13 acceptance 4: the QCFS model's row (the shipped spheres_qcfs32_tandem, T = L = 32).
+  // Issue 13 acceptance 4: the QCFS model's row (the shipped spheres_qcfs32_signed, T = L = 32).
   EXPECT_EQ(s.at("qcfs_T").get<double>(), 32.0);
   const json qg = read_json(out_ / "qcfs_golden.json"), qa = read_json(out_ / "qcfs_ann.json");
   EXPECT_DOUBLE_EQ(s.at("qcfs_psnr_snn_golden_db").get<double>(), qg.at("psnr_db").get<double>());
   EXPECT_DOUBLE_EQ(s.at("qcfs_psnr_ann_db").get<double>(), qa.at("psnr_db").get<double>());
   EXPECT_DOUBLE_EQ(s.at("qcfs_energy_ratio_paper").get<double>(), qg.at("energy_ratio_paper").get<double>());
   EXPECT_GT(s.at("qcfs_energy_ratio_arch").get<double>(), 0.0);
-  EXPECT_NE(slurp(out_ / "summary.md").find("| QCFS `spheres_qcfs32_tandem`: PSNR ANN / SNN golden, T=32 (dB) |"),
+  EXPECT_NE(slurp(out_ / "summary.md").find("| QCFS `spheres_qcfs32_signed`: PSNR ANN / SNN golden, T=32 (dB) |"),
             std::string::npos);
   // Issue 14 acceptance 4: the best dataflow's arch ratio (the dataflow model on the crop) beside
   // the event one, for both models, read from the golden crop reports with the model's grid.
