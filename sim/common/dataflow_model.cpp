@@ -215,6 +215,7 @@ SnnAccesses dataflow_accesses(const DataflowTally& t, size_t g, Dataflow df, con
   x.spike_buffer_steps = 1;  // the event order keeps one step (the program run may have windows)
   const uint32_t W = t.grid().windows[g / t.grid().batches.size()], B = t.grid().batches[g % t.grid().batches.size()];
   double wrd = 0, steps_n = 0, ac = 0, uniq = 0, bw = 0, sw = 0;
+  double steps_c = 0, sw_c = 0;  // of them, signed IF neurons: their vmem word adds the net count
   for (size_t k = 0; k < p.nets.size() && k < t.layers().size(); ++k)
     for (size_t l = 0; l < p.nets[k].layers.size(); ++l) {
       const LayerTally& y = t.layers()[k][l];
@@ -225,13 +226,17 @@ SnnAccesses dataflow_accesses(const DataflowTally& t, size_t g, Dataflow df, con
       uniq += n * static_cast<double>(y.unique_rows[g]);
       bw += n * static_cast<double>(y.batch_windows[g]);
       sw += n * static_cast<double>(y.sample_windows[g]);
+      if (p.nets[k].layers[l].sgn) {
+        steps_c += n * static_cast<double>(y.layer_steps);
+        sw_c += n * static_cast<double>(y.sample_windows[g]);
+      }
     }
   x.psum = {};
   x.weight = {};
   x.vmem = {};
   if (df == Dataflow::EVENT) {
     x.weight_rd = wrd * a.weight_bits;
-    x.vmem_rd = x.vmem_wr = steps_n * a.vmem_bits;
+    x.vmem_rd = x.vmem_wr = steps_n * a.vmem_bits + steps_c * isa::kCountBits;
     x.bias_rd = steps_n * 32;
     x.psum.reads = x.psum.writes = ac;
     x.psum.bytes = 4;
@@ -250,7 +255,7 @@ SnnAccesses dataflow_accesses(const DataflowTally& t, size_t g, Dataflow df, con
     x.vmem.writes = steps_n;
     x.vmem.bits = a.vmem_bits;
     x.vmem.bytes = uint64_t{B} * 4 + 4;
-    x.vmem_rd = x.vmem_wr = sw * a.vmem_bits;  // to and from the vmem SRAM once per window
+    x.vmem_rd = x.vmem_wr = sw * a.vmem_bits + sw_c * isa::kCountBits;  // to and from the vmem SRAM once per window
     x.bias_rd = bw * 32;
   }
   const uint64_t cyc = dataflow_cycles(t, g, df, c, p, a);

@@ -93,6 +93,26 @@ TEST(EnergyArch, SnnBufferReads) {
   EXPECT_NEAR(e.per_component.at("bias_sram"), 70 * 32 * std::sqrt(8.0 / 8192.0) * (10e-12 / 64), 1e-18);
 }
 
+// Issue 13, signed IF layers (docs/isa.md version 3): the vmem word of a signed neuron carries
+// its 13-bit net count and its spikes are 2 bits in the spike buffer. two_layer with layer 0
+// signed: 3 of the 7 neurons per step are signed, so a vmem access moves 32 + 13·3/7 bits on
+// average instead of 32; the spike vectors are 2·2 + 2·3 = 10 bits per sample (1280 B for 1024
+// samples), read and written 10 bits per step.
+TEST(EnergyArch, SignedLayersChargeTheCountAndTheSignBits) {
+  const arch::ArchSpec a = arch::load_arch_named("default");
+  const arch::EnergyTable t = arch::load_energy_named("45nm");
+  Counters c;
+  c.sample_steps = 10;
+  c.bias_add = c.vmem_reads = c.vmem_writes = 10 * 7;
+  isa::Program sp = two_layer();
+  sp.nets[0].layers[0].sgn = true;
+  const ArchEnergy u = snn_arch_energy(c, two_layer(), a, t), s = snn_arch_energy(c, sp, a, t);
+  EXPECT_NEAR(s.per_component.at("vmem_sram") / u.per_component.at("vmem_sram"), (32 + 13.0 * 3 / 7) / 32, 1e-12);
+  const double k = std::sqrt(1280.0 / 8192.0);
+  EXPECT_NEAR(s.per_component.at("spike_buffer"), 10 * 10 * k * (10e-12 / 64 + 12e-12 / 64), 1e-18);
+  EXPECT_GT(s.per_component.at("ac_lanes"), u.per_component.at("ac_lanes"));  // the second compare
+}
+
 // Issue 14: the area a run occupies charges the program's buffers as SRAM of their size and the
 // lane register files a dataflow adds; leakage charges that area. two_layer on default: per core
 // 2 neurons' biases (8 B), a spike buffer of 896 B (SnnBufferReads), an input buffer of 8 KiB.
