@@ -1,6 +1,7 @@
 // One neuron core (docs/architecture.md, "The SNPU machine" and "Cycle model contract"):
 // NLanes AC lanes, the core's weight, bias and vmem macros (snpu_sram: one row holds a word
-// per lane; the vmem holds v of IF layers and acc of OUT layers, 48 bit), the core's spike
+// per lane; the vmem holds v of IF layers, {count, v} of signed IF layers and acc of OUT
+// layers, 48 bit), the core's spike
 // FIFO, its event scanner and its sequencer. For one sample's layer step the core owns
 // neurons [base, base+m) of the layer and runs chunks of NLanes consecutive neurons:
 //   CsChunk (bias read, psum clear, the first spike's first weight beat) -> CsSpk (one beat of
@@ -59,6 +60,7 @@ module snpu_core #(
   input  logic [31:0]               vbase_i,        // + p * chunks0 + k
   input  logic [15:0]               p_i,
   input  logic                      is_out_i,
+  input  logic                      sgn_i,          // signed IF layer: {c, v} words, -1 spikes
   input  logic [5:0]                vmem_bits_i,
   input  logic [5:0]                thr_exp_i,
   input  logic [5:0]                wbits_i,        // straps: weight width in the macro,
@@ -117,6 +119,7 @@ module snpu_core #(
   // Router side of the FIFO.
   output logic                      pop_o,
   output logic [15:0]               head_o,
+  output logic                      head_neg_o,     // the head spike is -1
   // ETS and host read ports of the vmem banks.
   input  logic [NEts-1:0][VAw-1:0]  ets_vaddr_i,
   input  logic [5:0]                ets_lane_i,     // the lane of the observed neuron
@@ -148,6 +151,7 @@ module snpu_core #(
   logic        add_d, add_q;            // the row read last cycle is added this cycle
   logic        nega_d, nega_q;          // and its sign
   logic [PuMax*NLanes-1:0] held_d, held_q;  // fire bits of the chunk waiting for FIFO space
+  logic [PuMax*NLanes-1:0] hneg_d, hneg_q;  // and their signs
   logic [15:0] hk_d, hk_q;              // and its chunk
   logic [15:0] swf_d, swf_q, sbank_d, sbank_q, sfifo_d, sfifo_q, sdrain_d, sdrain_q;
   logic [15:0] fired_d, fired_q;
@@ -198,9 +202,9 @@ module snpu_core #(
   // Datapath control.
   logic              chunk_clear, add, wb;
   logic [15:0]       kd;                // chunk whose fire bits go to the FIFO
-  logic [NLanes-1:0] valid, fire, sat;  // update unit 0 (the event order's neuron)
-  logic [PuMax*NLanes-1:0] fire_all, sat_all;  // every update unit's
-  logic [PuMax*NLanes-1:0]       push_fire;  // update unit i's lanes at i * NLanes
+  logic [NLanes-1:0] valid, fire, fneg, sat;  // update unit 0 (the event order's neuron)
+  logic [PuMax*NLanes-1:0] fire_all, neg_all, sat_all;  // every update unit's
+  logic [PuMax*NLanes-1:0]       push_fire, push_neg;  // update unit i's lanes at i * NLanes
   logic [PuMax*NLanes-1:0][15:0] push_idx;
   logic              push, fits, fpop;
   logic [15:0]       fcount;
@@ -283,12 +287,23 @@ module snpu_core #(
   end
 
   // The spikes offered to the FIFO: the chunk's fire bits at the write-back, the held ones
-  // while stalled (kept apart from the sequencer so the FIFO's admission is not a loop).
+  // while stalled (kept apart from the sequencer so the FIFO's admission is not a loop), with
+  // their signs (a signed IF layer's -1 spikes; they take the FIFO and the router like +1s).
   always_comb begin
     push_fire = '0;
-    if (wb_cycle && !is_out_i) push_fire[NLanes-1:0] = fire;
-    if (st_q == TbUpd && !is_out_i) push_fire = fire_all;
-    if (st_q == CsStall || (Windows && st_q == TbStall)) push_fire = held_q;
+    push_neg  = '0;
+    if (wb_cycle && !is_out_i) begin
+      push_fire[NLanes-1:0] = fire;
+      push_neg[NLanes-1:0]  = fneg;
+    end
+    if (st_q == TbUpd && !is_out_i) begin
+      push_fire = fire_all;
+      push_neg  = neg_all;
+    end
+    if (st_q == CsStall || (Windows && st_q == TbStall)) begin
+      push_fire = held_q;
+      push_neg  = hneg_q;
+    end
   end
 
   // After a chunk's last cycle: the next chunk, else the FIFO drain, else the router's last
@@ -311,6 +326,7 @@ module snpu_core #(
     add_d    = 1'b0;
     nega_d   = nega_q;
     held_d   = held_q;
+    hneg_d   = hneg_q;
     hk_d     = hk_q;
     swf_n    = swf_q;
     sbank_n  = sbank_q;
@@ -376,7 +392,11 @@ module snpu_core #(
             beat_d  = '0;
             wb      = 1'b1;
             held_d  = '0;
-            if (!is_out_i) held_d[NLanes-1:0] = fire;
+            hneg_d  = '0;
+            if (!is_out_i) begin
+              held_d[NLanes-1:0] = fire;
+              hneg_d[NLanes-1:0] = fneg;
+            end
             hk_d    = k_q;
           end else begin
             kd        = hk_q;
@@ -450,7 +470,10 @@ module snpu_core #(
       end
 
       TbUpd, TbStall: begin
-        if (st_q == TbUpd) held_d = is_out_i ? '0 : fire_all;
+        if (st_q == TbUpd) begin
+          held_d = is_out_i ? '0 : fire_all;
+          hneg_d = is_out_i ? '0 : neg_all;
+        end
         if (fits) begin
           push    = 1'b1;
           fired_n = fired_q + 16'($countones(push_fire));
@@ -574,6 +597,7 @@ module snpu_core #(
       add_q    <= 1'b0;
       nega_q   <= 1'b0;
       held_q   <= '0;
+      hneg_q   <= '0;
       hk_q     <= '0;
       swf_q    <= '0;
       sbank_q  <= '0;
@@ -594,6 +618,7 @@ module snpu_core #(
       add_q    <= add_d;
       nega_q   <= nega_d;
       held_q   <= held_d;
+      hneg_q   <= hneg_d;
       hk_q     <= hk_d;
       swf_q    <= swf_d;
       sbank_q  <= sbank_d;
@@ -635,10 +660,12 @@ module snpu_core #(
     .push_i      (push),
     .push_fire_i (push_fire),
     .push_idx_i  (push_idx),
+    .push_neg_i  (push_neg),
     .fits_o      (fits),
     .count_o     (fcount),
     .pop_o       (fpop),
-    .head_o      (head_o)
+    .head_o      (head_o),
+    .head_neg_o  (head_neg_o)
   );
   assign pop_o = fpop;
 
@@ -809,7 +836,7 @@ module snpu_core #(
   // time_batched update from the lane files: update unit 0 here, units 1 .. PuMax-1 below).
   for (genvar n = 0; n < NLanes; n++) begin : g_lane
     logic signed [31:0] psum;
-    logic               lfire, lsat;
+    logic               lfire, lneg, lsat;
 
     snpu_ac_lane u_lane (
       .clk_i    (clk_i),
@@ -824,6 +851,7 @@ module snpu_core #(
     snpu_neuron u_neuron (
       .en_i        (wb || uact[0]),
       .is_out_i    (is_out_i),
+      .sgn_i       (sgn_i),
       .vmem_bits_i (vmem_bits_i),
       .thr_exp_i   (thr_exp_i),
       .state_i     (tb_upd ? m_rd[0][n*48 +: 48] : v_use[n*48 +: 48]),
@@ -831,22 +859,26 @@ module snpu_core #(
       .psum_i      (tb_upd ? p_rd[0][n*32 +: 32] : psum),
       .state_o     (v_new[n*48 +: 48]),
       .fire_o      (lfire),
+      .neg_o       (lneg),
       .sat_o       (lsat)
     );
 
     assign fire[n] = lfire && valid[n];
+    assign fneg[n] = lneg && valid[n];
     assign sat[n]  = lsat && valid[n];
   end
   assign vn_rd[0] = v_new;
   assign fire_all[NLanes-1:0] = fire;
+  assign neg_all[NLanes-1:0]  = fneg;
   assign sat_all[NLanes-1:0]  = sat;
 
   for (genvar i = 1; i < PuMax; i++) begin : g_unit
     for (genvar n = 0; n < NLanes; n++) begin : g_ulane
-      logic lfire, lsat;
+      logic lfire, lneg, lsat;
       snpu_neuron u_neuron (
         .en_i        (uact[i]),
         .is_out_i    (is_out_i),
+        .sgn_i       (sgn_i),
         .vmem_bits_i (vmem_bits_i),
         .thr_exp_i   (thr_exp_i),
         .state_i     (m_rd[i][n*48 +: 48]),
@@ -854,9 +886,11 @@ module snpu_core #(
         .psum_i      (p_rd[i][n*32 +: 32]),
         .state_o     (vn_rd[i][n*48 +: 48]),
         .fire_o      (lfire),
+        .neg_o       (lneg),
         .sat_o       (lsat)
       );
       assign fire_all[i*NLanes + n] = lfire && valid[n] && uact[i];
+      assign neg_all[i*NLanes + n]  = lneg && valid[n] && uact[i];
       assign sat_all[i*NLanes + n]  = lsat && valid[n] && uact[i];
     end
   end

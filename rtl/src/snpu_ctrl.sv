@@ -82,6 +82,7 @@ module snpu_ctrl #(
   output logic [31:0]                       core_vbase_o,
   output logic [15:0]                       core_p_o,
   output logic                              core_is_out_o,
+  output logic                              core_sgn_o,        // signed IF layer (LdKind bit 8)
   output logic [5:0]                        core_vmem_bits_o,
   output logic [5:0]                        core_thr_exp_o,
   output logic [5:0]                        core_wbits_o,      // weight width in the macro
@@ -253,9 +254,14 @@ module snpu_ctrl #(
     return desc_q[32'(l) * LdFields + f];
   endfunction
 
-  logic        l_is_out;
+  // LdKind is the file's descriptor word 0: kind in bits 7:0, the signed flag in bit 8
+  // (docs/isa.md, "Signed IF layers"; a program property, not a cycle count).
+  logic        l_is_out, l_sgn;
   logic [15:0] l_nout, l_nc, l_chunks;
-  assign l_is_out = ld(lay_sel, LdKind) == 32'd1;
+  logic [8:0]  l_kind;
+  assign l_kind   = 9'(ld(lay_sel, LdKind));
+  assign l_is_out = l_kind[7:0] == 8'd1;
+  assign l_sgn    = l_kind[8] && !l_is_out;
   assign l_nout   = 16'(ld(lay_sel, LdNout));
   assign l_nc     = 16'(ld(lay_sel, LdNc));
   assign l_chunks = 16'(ld(lay_sel, LdChunks));
@@ -267,6 +273,7 @@ module snpu_ctrl #(
   assign core_vbase_o     = ld(lay_sel, LdVBase);
   assign core_p_o         = 16'(p_q);
   assign core_is_out_o    = l_is_out;
+  assign core_sgn_o       = l_sgn;
   assign core_vmem_bits_o = vbits;
   assign core_thr_exp_o   = 6'(ld(lay_sel, LdThr));
   assign core_wbits_o      = wbits;

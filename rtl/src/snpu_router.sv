@@ -1,6 +1,7 @@
 // The spike router (docs/architecture.md, "Router"): every core has its own broadcast path,
 // a chain of link registers, hop_regs_i per hop, through which the spike ids it pops from the
-// core's FIFO (one per cycle) move one register per cycle. The path of core c is as long as
+// core's FIFO (one per cycle) move one register per cycle, each with its sign (1: a -1 spike of
+// a signed IF layer; a link register holds {sign, id}). The path of core c is as long as
 // the hops from c to the farthest core on the strapped topology (crossbar 1, unidirectional
 // ring cores-1, XY mesh the largest Manhattan distance), decoded from the straps at start_i;
 // a spike id leaves the last register into the spike buffer. A spike popped in cycle X is
@@ -18,8 +19,10 @@ module snpu_router #(
   input  logic [6:0]              cores_i,
   input  logic [NCores-1:0]       in_valid_i,
   input  logic [NCores-1:0][15:0] in_idx_i,
+  input  logic [NCores-1:0]       in_neg_i,
   output logic [NCores-1:0]       out_valid_o,
   output logic [NCores-1:0][15:0] out_idx_o,
+  output logic [NCores-1:0]       out_neg_o,
   output logic [NCores-1:0]       busy_o
 );
 
@@ -60,7 +63,7 @@ module snpu_router #(
     logic [Lw-1:0]       len_q;     // link registers of this path
     logic [MaxLinks-1:0] v_q;       // register r holds a spike id
     logic [MaxLinks-1:0] stay;      // registers 0 .. len-2: still on the path next cycle
-    logic [15:0]         idx_q [MaxLinks];
+    logic [16:0]         idx_q [MaxLinks];  // {sign, id}
 
     always_ff @(posedge clk_i or negedge rst_ni) begin
       if (!rst_ni) begin
@@ -73,14 +76,15 @@ module snpu_router #(
     end
     always_ff @(posedge clk_i) begin
       if (in_valid_i[c] || v_q != '0) begin
-        idx_q[0] <= in_idx_i[c];
+        idx_q[0] <= {in_neg_i[c], in_idx_i[c]};
         for (int r = 1; r < MaxLinks; r++) idx_q[r] <= idx_q[r-1];
       end
     end
 
     assign stay           = MaxLinks'((64'd1 << (len_q - Lw'(1))) - 64'd1);
     assign out_valid_o[c] = v_q[Iw'(len_q - Lw'(1))];
-    assign out_idx_o[c]   = idx_q[Iw'(len_q - Lw'(1))];
+    assign out_idx_o[c]   = idx_q[Iw'(len_q - Lw'(1))][15:0];
+    assign out_neg_o[c]   = idx_q[Iw'(len_q - Lw'(1))][16];
     assign busy_o[c]      = (v_q & stay) != '0;
   end
 

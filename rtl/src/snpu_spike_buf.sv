@@ -1,7 +1,8 @@
 // Spike storage. Per window slot k (docs/isa.md "Windows": slot k is step t + k of the window;
 // one slot, k = 0, without windows) and sample it keeps the signed input spikes of the ENC and
-// the spike vector of every IF layer (docs/isa.md: sin[i], s[l][o]). The router delivers a
-// layer's spikes one by one straight into the vectors; every core has its own bank (the bits of
+// the spike vector of every IF layer (docs/isa.md: sin[i], s[l][o]), each with its sign vector
+// (1: -1; an input's sign, or a signed IF layer's -1 spike; always 0 for an unsigned layer). The
+// router delivers a layer's spikes one by one, with their signs, straight into the vectors; every core has its own bank (the bits of
 // the neurons it owns), so the deliveries of one cycle never meet in one word, and a vector is
 // the OR of the banks. Each stored word carries the tag of the window that wrote it (the
 // controller's tag changes with CLR, SETT and LOOP): a word of an older window reads as 0, so the
@@ -50,6 +51,7 @@ module snpu_spike_buf #(
   input  logic [Lw-1:0]           lay_i,
   input  logic [NCores-1:0]       dlv_valid_i,
   input  logic [NCores-1:0][15:0] dlv_idx_i,
+  input  logic [NCores-1:0]       dlv_neg_i,      // the delivered spike is -1
   // time_batched: the window's steps and the batch's samples.
   input  logic                    tb_i,
   input  logic [15:0]             win_i,
@@ -170,8 +172,10 @@ module snpu_spike_buf #(
   end
 
   // ---------------------------------------------------------------- layer vectors (a bank per core)
-  // [word][bank]: the banks of one vector side by side (one read touches one place).
+  // [word][bank]: the banks of one vector side by side (one read touches one place); sgn_q is
+  // the vector's sign bits (2-bit spikes {fire, sign}, docs/architecture.md "Signed IF layers").
   logic [MaxN-1:0] spk_q [NSpk][NCores];
+  logic [MaxN-1:0] sgn_q [NSpk][NCores];
   logic [31:0]     tag_q [NSpk][NCores];
 
   // Bank c takes core c's delivery: {slot, batch index} of a time_batched step, the step's
@@ -196,20 +200,23 @@ module snpu_spike_buf #(
       if (dlv_valid_i[c]) begin
         if (tag_q[da][c] == tag_i) begin
           spk_q[da][c][dn] <= 1'b1;
+          sgn_q[da][c][dn] <= dlv_neg_i[c];
         end else begin  // the window's first spike of the vector: an older word is replaced
           spk_q[da][c] <= MaxN'(1) << dn;
+          sgn_q[da][c] <= MaxN'(dlv_neg_i[c]) << dn;
           tag_q[da][c] <= tag_i;
         end
       end
     end
   end
 
-  // A layer vector of this window: the OR of the banks' words (older words read as 0).
-  function automatic logic [MaxN-1:0] spk_word(input logic [SAw-1:0] a);
+  // A layer vector of this window: the OR of the banks' words (older words read as 0); sgn: its
+  // sign bits instead (a bank's sign bits are set only where its fire bits are).
+  function automatic logic [MaxN-1:0] spk_word(input logic [SAw-1:0] a, input logic sgn);
     logic [MaxN-1:0] w;
     w = '0;
     for (int c = 0; c < NCores; c++) begin
-      if (tag_q[a][c] == tag_i) w = w | spk_q[a][c];
+      if (tag_q[a][c] == tag_i) w = w | (sgn ? sgn_q[a][c] : spk_q[a][c]);
     end
     return w;
   endfunction
@@ -226,7 +233,7 @@ module snpu_spike_buf #(
       for (int s = 0; s < 4; s++) begin
         if (src_kind_i[s]) begin
           for (int u = 0; u < nu; u++) begin
-            if (wv[u]) union_in[s] = union_in[s] | Sw'(spk_word(spk_addr(wk[u], wp[u], src_layer_i[s])));
+            if (wv[u]) union_in[s] = union_in[s] | Sw'(spk_word(spk_addr(wk[u], wp[u], src_layer_i[s]), 1'b0));
           end
         end else begin
           for (int u = 0; u < nu; u++) begin
@@ -249,7 +256,8 @@ module snpu_spike_buf #(
     if (rd_en_i && !tb && !src_ok_q) begin
       for (int s = 0; s < 4; s++) begin
         if (src_kind_i[s]) begin
-          rd_vec[s] = Sw'(spk_word(spk_addr(k_cur, p_i, src_layer_i[s])));
+          rd_vec[s] = Sw'(spk_word(spk_addr(k_cur, p_i, src_layer_i[s]), 1'b0));
+          rd_neg[s] = Sw'(spk_word(spk_addr(k_cur, p_i, src_layer_i[s]), 1'b1));
         end else begin
           rd_vec[s] = Sw'(in_word(k_cur, p_i));
           rd_neg[s] = Sw'(in_sign(k_cur, p_i));
@@ -292,21 +300,24 @@ module snpu_spike_buf #(
     end
   end
 
-  // The (slot, sample) bits of each core's row, and their signs (inputs only).
+  // The (slot, sample) bits of each core's row, and their signs.
   always_comb begin
     logic [MaxIn-1:0] w_f, w_n;
-    logic [MaxN-1:0]  w_l;
+    logic [MaxN-1:0]  w_l, w_s;
     w_f = '0;
     w_n = '0;
     w_l = '0;
+    w_s = '0;
     q_mask_o = '0;
     q_neg_o  = '0;
     for (int r = 0; r < NCores; r++) begin
       if (Windows && q_en_i[r]) begin
         if (src_kind_i[q_seg_i[r]]) begin
           for (int u = 0; u < nu; u++) begin
-            w_l = spk_word(spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]]));
+            w_l = spk_word(spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]]), 1'b0);
+            w_s = spk_word(spk_addr(wk[u], wp[u], src_layer_i[q_seg_i[r]]), 1'b1);
             q_mask_o[r][u] = wv[u] && w_l[Nw'(q_idx_i[r])];
+            q_neg_o[r][u]  = wv[u] && w_s[Nw'(q_idx_i[r])];
           end
         end else begin
           for (int u = 0; u < nu; u++) begin

@@ -1,5 +1,6 @@
 // A core's spike FIFO (docs/architecture.md, v1.1 "Spike FIFO"): at the end of a chunk the
-// core pushes its f_k spikes (neuron indices) in one cycle; the router pops one per cycle.
+// core pushes its f_k spikes (neuron indices, each with its sign: 1 = a -1 spike of a signed IF
+// layer) in one cycle; the router pops one per cycle. An entry is {sign, index}, 17 bits.
 // The ring is MaxD entries (a power of two); depth_i <= MaxD is the spec's D, the admission
 // limit: a push of f fits iff count - pop + f <= D.
 module snpu_spike_fifo #(
@@ -13,30 +14,35 @@ module snpu_spike_fifo #(
   input  logic                    push_i,
   input  logic [NLanes-1:0]       push_fire_i,   // lanes whose neuron fired
   input  logic [NLanes-1:0][15:0] push_idx_i,    // their neuron indices
+  input  logic [NLanes-1:0]       push_neg_i,    // and signs (1: -1)
   output logic                    fits_o,        // the push_fire_i spikes fit this cycle
   output logic [15:0]             count_o,
   output logic                    pop_o,         // the router takes the head this cycle
-  output logic [15:0]             head_o
+  output logic [15:0]             head_o,
+  output logic                    head_neg_o
 );
 
-  logic [MaxD*16-1:0] ring_q;   // the ring: entry s at s*16
+  localparam int Ew = 17;  // an entry: {sign, index}
+
+  logic [MaxD*Ew-1:0] ring_q;   // the ring: entry s at s*Ew
   logic [Dw-1:0] rptr_q, wptr_q;
   logic [15:0]   count_q;
   logic [15:0]   n_push;
 
-  // The push writes the fired lanes' indices at wptr, wptr+1, ... (lane order); only a push
-  // cycle touches the ring.
-  function automatic logic [MaxD*16-1:0] ring_write(input logic [MaxD*16-1:0] ring,
+  // The push writes the fired lanes' {sign, index} at wptr, wptr+1, ... (lane order); only a
+  // push cycle touches the ring.
+  function automatic logic [MaxD*Ew-1:0] ring_write(input logic [MaxD*Ew-1:0] ring,
                                                    input logic [Dw-1:0] wptr,
                                                    input logic [NLanes-1:0] f,
-                                                   input logic [NLanes-1:0][15:0] idx);
-    logic [MaxD*16-1:0] r;
+                                                   input logic [NLanes-1:0][15:0] idx,
+                                                   input logic [NLanes-1:0] neg);
+    logic [MaxD*Ew-1:0] r;
     logic [Dw-1:0]      slot;
     r = ring;
     slot = wptr;
     for (int ln = 0; ln < NLanes; ln++) begin
       if (f[ln]) begin
-        r[32'(slot) * 16 +: 16] = idx[ln];
+        r[32'(slot) * Ew +: Ew] = {neg[ln], idx[ln]};
         slot = slot + 1'b1;
       end
     end
@@ -50,7 +56,7 @@ module snpu_spike_fifo #(
   assign fits_o = 32'(count_q) - 32'(pop_o) + 32'(n_push) <= 32'(depth_i);
 
   always_ff @(posedge clk_i) begin
-    if (push_i) ring_q <= ring_write(ring_q, wptr_q, push_fire_i, push_idx_i);
+    if (push_i) ring_q <= ring_write(ring_q, wptr_q, push_fire_i, push_idx_i, push_neg_i);
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -66,7 +72,8 @@ module snpu_spike_fifo #(
   end
 
   assign count_o = count_q;
-  assign head_o  = ring_q[32'(rptr_q) * 16 +: 16];
+  assign head_o     = ring_q[32'(rptr_q) * Ew +: 16];
+  assign head_neg_o = ring_q[32'(rptr_q) * Ew + 16];
 
 `ifndef SYNTHESIS
   // The core pushes only what fits (the fifo_full stall of the cycle model).

@@ -13,7 +13,7 @@ module snpu_spike_scan #(
   input  logic [Sw-1:0]     vec1_i,
   input  logic [Sw-1:0]     vec2_i,
   input  logic [Sw-1:0]     vec3_i,
-  input  logic [Sw-1:0]     neg0_i,   // and their signs (inputs only)
+  input  logic [Sw-1:0]     neg0_i,   // and their signs (inputs, signed IF layers)
   input  logic [Sw-1:0]     neg1_i,
   input  logic [Sw-1:0]     neg2_i,
   input  logic [Sw-1:0]     neg3_i,

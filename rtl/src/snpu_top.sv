@@ -83,7 +83,7 @@ module snpu_top #(
   logic [NEts-1:0][VAw-1:0] ets_vaddr;
   logic [VAw-1:0]           host_vaddr;
   // Cores.
-  logic                     core_clr, core_start, core_is_out;
+  logic                     core_clr, core_start, core_is_out, core_sgn;
   logic [NCores-1:0][15:0]  core_base, core_m;
   logic [6:0]               core_lanes;
   logic [15:0]              core_chunks0, core_p, core_depth, core_par, core_upd;
@@ -106,11 +106,13 @@ module snpu_top #(
   logic [NCores-1:0][15:0]  core_n_wb, core_n_sat, core_n_fire, core_st_wf, core_st_bank;
   logic [NCores-1:0][15:0]  core_n_ld, core_n_tbwb, core_n_breg, core_n_wrow, core_n_add, core_n_upd;
   logic [NCores-1:0][15:0]  core_st_fifo, core_st_drain, core_fired, core_head;
+  logic [NCores-1:0]        core_head_neg;  // the FIFO heads' signs (-1 spikes of signed layers)
   logic [NCores*NEts*48-1:0] core_ets_state;   // core c, port e (the lane ets_lane)
   logic [NCores*48-1:0]      core_host_state;  // core c (the lane of host_raddr_i)
   // Router.
   logic [NCores-1:0]        dlv_valid;
   logic [NCores-1:0][15:0]  dlv_idx;
+  logic [NCores-1:0]        dlv_neg;
   logic [63:0]              ctrl_rdata;
 
   snpu_ctrl #(
@@ -163,6 +165,7 @@ module snpu_top #(
     .core_vbase_o     (core_vbase),
     .core_p_o         (core_p),
     .core_is_out_o    (core_is_out),
+    .core_sgn_o       (core_sgn),
     .core_vmem_bits_o (core_vmem_bits),
     .core_thr_exp_o   (core_thr_exp),
     .core_wbits_o     (core_wbits),
@@ -239,6 +242,7 @@ module snpu_top #(
     .lay_i        (sb_lay),
     .dlv_valid_i  (dlv_valid),
     .dlv_idx_i    (dlv_idx),
+    .dlv_neg_i    (dlv_neg),
     .tb_i         (tb),
     .win_i        (win),
     .bs_i         (bs),
@@ -272,8 +276,10 @@ module snpu_top #(
     .busy_o      (link_busy),
     .in_valid_i  (core_pop),
     .in_idx_i    (core_head),
+    .in_neg_i    (core_head_neg),
     .out_valid_o (dlv_valid),
-    .out_idx_o   (dlv_idx)
+    .out_idx_o   (dlv_idx),
+    .out_neg_o   (dlv_neg)
   );
 
   for (genvar e = 0; e < NEts; e++) begin : g_ets
@@ -318,6 +324,7 @@ module snpu_top #(
       .vbase_i           (core_vbase),
       .p_i               (core_p),
       .is_out_i          (core_is_out),
+      .sgn_i             (core_sgn),
       .vmem_bits_i       (core_vmem_bits),
       .thr_exp_i         (core_thr_exp),
       .wbits_i           (core_wbits),
@@ -369,6 +376,7 @@ module snpu_top #(
       .fired_o           (core_fired[c]),
       .pop_o             (core_pop[c]),
       .head_o            (core_head[c]),
+      .head_neg_o        (core_head_neg[c]),
       .ets_vaddr_i       (ets_vaddr),
       .ets_lane_i        (ets_lane),
       .ets_state_o       (core_ets_state[c*NEts*48 +: NEts*48]),

@@ -50,6 +50,11 @@ static_assert(static_cast<uint32_t>(arch::Topology::CROSSBAR) == 0 && static_cas
 
 uint32_t pack(uint32_t core, uint32_t lane, uint32_t local) { return core << 26 | lane << 20 | local; }
 
+// Signed IF layers (snpu_neuron.sv): the descriptor's flag, and the count's place in the word.
+constexpr uint32_t kLdSignedBit = 1u << 8;
+constexpr unsigned kCountLo = 32;
+constexpr uint32_t kCountMask = (1u << 13) - 1;
+
 std::atomic<int> g_instances{0};
 
 // The host pins and entry points of one verilated snpu_top, so one harness drives either
@@ -343,7 +348,9 @@ struct RtlBackend::Impl {
       const isa::LayerDesc& d = n.layers[l];
       const LayerLayout& ll = layout[static_cast<size_t>(k)][l];
       const uint32_t base = static_cast<uint32_t>(l) * LdFields;
-      const uint32_t f[] = {static_cast<uint32_t>(d.kind), d.n_out, d.thr_exp, ll.nc, ll.chunks0, ll.wbase, ll.bbase,
+      // LdKind is the file's descriptor word 0: kind, the signed flag in bit 8 (docs/isa.md).
+      const uint32_t kind = static_cast<uint32_t>(d.kind) | (d.sgn ? kLdSignedBit : 0u);
+      const uint32_t f[] = {kind, d.n_out, d.thr_exp, ll.nc, ll.chunks0, ll.wbase, ll.bbase,
                             ll.vbase, static_cast<uint32_t>(d.src.size())};
       for (uint32_t i = 0; i < 9; ++i) write(SpLayer, base + i, f[i]);
       for (size_t s = 0; s < 4; ++s) {
@@ -368,11 +375,23 @@ struct RtlBackend::Impl {
     loaded_net = k;
   }
 
-  // Reads neuron o of layer l, sample p (v of IF layers, acc of OUT layers), sign-extended.
-  int64_t state(int k, uint32_t l, uint32_t o, uint32_t p) {
+  // The vmem word of neuron o of layer l, sample p, as read (sign-extended from 48 bits).
+  uint64_t word(int k, uint32_t l, uint32_t o, uint32_t p) {
     const LayerLayout& ll = layout[static_cast<size_t>(k)][l];
     const uint32_t c = o / ll.nc, j = o - c * ll.nc, ch = j / regs.lanes, lane = j % regs.lanes;
-    return static_cast<int64_t>(read(RdState, pack(c, lane, ll.vbase + p * ll.chunks0 + ch)));
+    return read(RdState, pack(c, lane, ll.vbase + p * ll.chunks0 + ch));
+  }
+  bool is_signed(int k, uint32_t l) const { return prog.nets[static_cast<size_t>(k)].layers.at(l).sgn; }
+  // v of IF layers, acc of OUT layers, sign-extended; a signed IF layer's word is {c, v}
+  // (v in bits 31:0, the count in 44:32; docs/architecture.md, "Signed IF layers").
+  int64_t state(int k, uint32_t l, uint32_t o, uint32_t p) {
+    const uint64_t w = word(k, l, o, p);
+    if (is_signed(k, l)) return static_cast<int32_t>(static_cast<uint32_t>(w));
+    return static_cast<int64_t>(w);
+  }
+  uint32_t count(int k, uint32_t l, uint32_t o, uint32_t p) {
+    if (!is_signed(k, l)) return 0;
+    return static_cast<uint32_t>(word(k, l, o, p) >> kCountLo) & kCountMask;
   }
 
   // One hardware packet (at most packet.samples samples): DMA in, run, DMA out.
@@ -488,9 +507,6 @@ RtlBackend::RtlBackend(const isa::Program& p, const arch::ArchSpec& a, RtlOption
     fail("rtl: program was compiled for arch hash {:#018x}, but arch {} has hash {:#018x}", m.prog.arch_hash,
          m.arch.name, arch::arch_hash(m.arch));
   if (m.arch.kind != arch::Kind::SNN) fail("rtl: arch {}: kind must be snn, not ann", m.arch.name);
-  if (isa::uses_signed(m.prog))
-    fail("rtl: the program has signed-spike layers (format version 3), which the RTL does not run yet: "
-         "use --backend golden");
   m.regs = arch_regs(m.arch);
   m.model = rtl_model_for(m.prog);
   m.check_fits();
@@ -556,6 +572,10 @@ sim::BackendResult RtlBackend::run_fixed(const sim::FixedBatch& b) {
 int64_t RtlBackend::state(uint32_t l, uint32_t o, uint32_t p) {
   impl_->hw->enter();
   return impl_->state(impl_->last_net, l, o, p);
+}
+uint32_t RtlBackend::count(uint32_t l, uint32_t o, uint32_t p) {
+  impl_->hw->enter();
+  return impl_->count(impl_->last_net, l, o, p);
 }
 bool RtlBackend::active(uint32_t p) {
   impl_->hw->enter();

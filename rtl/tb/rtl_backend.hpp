@@ -62,6 +62,8 @@ class RtlBackend : public sim::Backend {
   // Raw state after the last run (unit benches): v (IF) or acc (OUT) of neuron o of layer l,
   // and the continue mask, of sample p of the last hardware packet.
   int64_t state(uint32_t l, uint32_t o, uint32_t p);
+  // The net spike count c of neuron o of a signed IF layer l (0 for other layers).
+  uint32_t count(uint32_t l, uint32_t o, uint32_t p);
   bool active(uint32_t p);
   uint64_t total_ticks() const;  // clock cycles simulated by this instance (incl. DMA)
 

@@ -28,14 +28,24 @@ void eval_neuron(NeuronIo& io) {
   Vsnpu_neuron& m = u.use();
   m.en_i = 1;
   m.is_out_i = io.is_out;
+  m.sgn_i = io.sgn;
   m.vmem_bits_i = static_cast<uint8_t>(io.vmem_bits);
   m.thr_exp_i = static_cast<uint8_t>(io.thr_exp);
-  m.state_i = static_cast<uint64_t>(io.state) & kMask48;
+  // A signed IF neuron's word: {3'b0, c[12:0], v[31:0]}.
+  m.state_i = io.sgn ? (uint64_t{io.count & 0x1FFFu} << 32 | static_cast<uint32_t>(io.state))
+                     : static_cast<uint64_t>(io.state) & kMask48;
   m.bias_i = static_cast<uint32_t>(io.bias);
   m.psum_i = static_cast<uint32_t>(io.psum);
   m.eval();
-  io.state_out = sext48(m.state_o);
+  if (io.sgn) {
+    io.state_out = static_cast<int32_t>(static_cast<uint32_t>(m.state_o));
+    io.count_out = static_cast<uint32_t>(m.state_o >> 32);  // bits 47:45 are 0
+  } else {
+    io.state_out = sext48(m.state_o);
+    io.count_out = 0;
+  }
   io.fire = m.fire_o;
+  io.neg = m.neg_o;
   io.sat = m.sat_o;
 }
 
@@ -118,10 +128,12 @@ FifoBench::FifoBench() : impl_(std::make_unique<Impl>()) {
 }
 FifoBench::~FifoBench() { impl_->m->final(); }
 
-FifoBench::Cycle FifoBench::cycle(uint16_t depth, uint8_t fire_mask, const uint16_t idx[4], bool push) {
+FifoBench::Cycle FifoBench::cycle(uint16_t depth, uint8_t fire_mask, const uint16_t idx[4], bool push,
+                                  uint8_t neg_mask) {
   Vsnpu_spike_fifo& m = impl_->use();
   m.depth_i = depth;
   m.push_fire_i = fire_mask;
+  m.push_neg_i = neg_mask;
   uint64_t packed = 0;
   for (int n = 0; n < 4; ++n) packed |= uint64_t{idx[n]} << (16 * n);
   m.push_idx_i = packed;
@@ -131,6 +143,7 @@ FifoBench::Cycle FifoBench::cycle(uint16_t depth, uint8_t fire_mask, const uint1
   c.fits = m.fits_o;
   c.popped = m.pop_o;
   c.head = m.head_o;
+  c.head_neg = m.head_neg_o;
   m.push_i = push && c.fits;
   impl_->tick();
   m.push_i = 0;

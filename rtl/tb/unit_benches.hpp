@@ -10,12 +10,15 @@ namespace spikenerf::rtl {
 
 struct NeuronIo {
   bool is_out = false;
+  bool sgn = false;   // signed IF: the word is {count, v} (snpu_neuron.sv)
   int vmem_bits = 32, thr_exp = 0;
   int64_t state = 0;  // v or acc (48-bit signed)
+  uint32_t count = 0; // signed IF: the net spike count c (13 bits)
   int32_t bias = 0, psum = 0;
   // outputs
   int64_t state_out = 0;
-  bool fire = false, sat = false;
+  uint32_t count_out = 0;
+  bool fire = false, neg = false, sat = false;  // neg: the spike is -1
 };
 void eval_neuron(NeuronIo& io);  // snpu_neuron, combinational
 
@@ -53,8 +56,10 @@ class FifoBench {  // snpu_spike_fifo, MaxD = 8, NLanes = 4
   struct Cycle {
     bool fits = false, popped = false;
     uint16_t head = 0;
+    bool head_neg = false;  // the head's sign
   };
-  Cycle cycle(uint16_t depth, uint8_t fire_mask, const uint16_t idx[4], bool push);
+  // neg_mask: the signs of the offered spikes (1: -1); they come back with the head.
+  Cycle cycle(uint16_t depth, uint8_t fire_mask, const uint16_t idx[4], bool push, uint8_t neg_mask = 0);
   uint16_t count();
  private:
   struct Impl;

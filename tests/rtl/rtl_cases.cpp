@@ -107,13 +107,44 @@ std::string diff_timing_counters(const sim::Counters& s, const sim::Counters& r)
 void compare_backends(const isa::Program& prog, const arch::ArchSpec& a, const sim::FixedBatch& fb, bool with_systemc,
                       CaseResult& res) {
   sim::GoldenBackend golden(prog);
-  const sim::BackendResult gr = golden.run_fixed(fb);
+  const sim::GoldenCore* core = nullptr;
+  const sim::BackendResult gr = golden.run_fixed(fb, &core);
   rtl::RtlOptions ro;
   ro.check_arch_hash = false;
   rtl::RtlBackend rtl(prog, a, ro);
   const sim::BackendResult rr = rtl.run_fixed(fb);
   res.rtl_cycles = rr.counters.cycles;
   res.rtl_model = rtl.model();
+  res.has_signed = isa::uses_signed(prog);
+  // kSystemcRunsSigned (rtl_cases.hpp): the one switch for systemc on signed programs.
+  if (res.has_signed && !kSystemcRunsSigned && with_systemc) {
+    with_systemc = false;
+    res.systemc_skipped = true;
+  }
+  // Signed IF layers: golden's -1 spikes, and (one hardware packet: rtl's state is the last
+  // packet's) every neuron's v and net count against golden's.
+  const isa::Network& gnet = prog.nets[static_cast<size_t>(fb.net)];
+  const bool one_hw_packet = fb.n_samples() <= static_cast<int>(a.packet.samples);
+  for (uint32_t l = 0; l < gnet.layers.size(); ++l) {
+    if (!gnet.layers[l].sgn) continue;
+    const auto& st = core->state();
+    uint64_t net = 0;
+    for (const uint16_t c : st.cnt[l]) net += c;
+    res.neg_spikes += (gr.counters.spikes_per_layer[l] - net) / 2;
+    if (!one_hw_packet) continue;
+    const uint32_t n = gnet.layers[l].n_out;
+    for (uint32_t q = 0; q < static_cast<uint32_t>(fb.n_samples()); ++q)
+      for (uint32_t o = 0; o < n; ++o) {
+        const int64_t v = rtl.state(l, o, q);
+        const uint32_t c = rtl.count(l, o, q);
+        if (v != st.v[l][q * n + o] || c != st.cnt[l][q * n + o]) {
+          res.mismatches.push_back(fmt::format("signed layer {} neuron {} sample {}: golden v {} c {}, rtl v {} c {}", l,
+                                               o, q, st.v[l][q * n + o], st.cnt[l][q * n + o], v, c));
+          q = static_cast<uint32_t>(fb.n_samples());  // one line per layer
+          break;
+        }
+      }
+  }
 
   for (size_t i = 0; i < gr.raw.size(); ++i)
     if (i >= rr.raw.size() || gr.raw[i] != rr.raw[i]) {
@@ -150,7 +181,7 @@ void compare_backends(const isa::Program& prog, const arch::ArchSpec& a, const s
 
 namespace {
 
-CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool event_only) {
+CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool event_only, double signed_if) {
   CaseResult res;
   res.seed = seed;
   std::mt19937_64 g(seed ^ 0xA5A5A5A5u);
@@ -159,6 +190,7 @@ CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool e
   // Windowed cases: T up to 20, so a phase can fill a window of more than 8 steps (the slot's
   // fourth bit of a spike id, docs/architecture.md "time_batched in RTL").
   po.max_T = windowed ? 20 : 10;
+  po.signed_if = signed_if;
   isa::Program prog = isa::random_program(seed, po);
   uint32_t window = 1, batch = 1;
   if (windowed) {
@@ -223,8 +255,12 @@ CaseResult run_scheduled(uint64_t seed, bool with_systemc, bool windowed, bool e
 
 }  // namespace
 
-CaseResult run_case(uint64_t seed, bool with_systemc) { return run_scheduled(seed, with_systemc, false, false); }
+CaseResult run_case(uint64_t seed, bool with_systemc, double signed_if) {
+  return run_scheduled(seed, with_systemc, false, false, signed_if);
+}
 
-CaseResult run_windowed_case(uint64_t seed, bool event_only) { return run_scheduled(seed, true, true, event_only); }
+CaseResult run_windowed_case(uint64_t seed, bool event_only, double signed_if) {
+  return run_scheduled(seed, true, true, event_only, signed_if);
+}
 
 }  // namespace spikenerf::test

@@ -28,11 +28,13 @@ struct Case {
   sim::BackendResult golden;
 };
 
-Case make_case(uint64_t seed) {
+// signed_if > 0: the program draws signed IF layers (isa::RandomProgramOptions::signed_if).
+Case make_case(uint64_t seed, double signed_if = 0) {
   Case c;
   isa::RandomProgramOptions po;
   po.max_width = 12;
   po.max_T = 4;
+  po.signed_if = signed_if;
   c.prog = isa::random_program(seed, po);
   c.arch = arch::load_arch_named(rtl::rtl_limits().arch);
   c.batch = sim::quantize_inputs(sim::random_batch(seed, c.prog, 0, 2, 3), c.prog);
@@ -56,8 +58,10 @@ int check(const Case& c, const sim::BackendResult& r, int code) {
 // Two instances (different programs, so a mix-up of their state would show), both run,
 // the second also from another thread (as render's worker threads do), one destroyed, the
 // survivor run again, then a third built and run after both are gone.
-int two_instances(bool destroy_first_built_first) {
-  const Case ca = make_case(3), cb = make_case(4);
+// signed_b: the second program has signed IF layers (the same harness, another descriptor).
+int two_instances(bool destroy_first_built_first, bool signed_b = false) {
+  const Case ca = make_case(3), cb = make_case(4, signed_b ? 1.0 : 0.0);
+  if (signed_b && !isa::uses_signed(cb.prog)) return 9;
   auto a = make_rtl(ca);
   auto b = make_rtl(cb);
   if (int e = check(ca, a->run_fixed(ca.batch), 1)) return e;
@@ -81,12 +85,12 @@ int two_instances(bool destroy_first_built_first) {
 }
 
 // The scenario in a child process that SIGALRM ends if it hangs.
-void expect_exits_cleanly(bool destroy_first_built_first) {
+void expect_exits_cleanly(bool destroy_first_built_first, bool signed_b = false) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {
         alarm(kWatchdogSeconds);
-        std::_Exit(two_instances(destroy_first_built_first));
+        std::_Exit(two_instances(destroy_first_built_first, signed_b));
       },
       testing::ExitedWithCode(0), "")
       << "nonzero exit: a run differed from golden; signal 14 (SIGALRM): hung for " << kWatchdogSeconds << " s";
@@ -94,6 +98,8 @@ void expect_exits_cleanly(bool destroy_first_built_first) {
 
 TEST(RtlInstances, TwoAliveDestroyedFirstBuiltFirst) { expect_exits_cleanly(true); }
 TEST(RtlInstances, TwoAliveDestroyedLastBuiltFirst) { expect_exits_cleanly(false); }
+// The second instance runs a program whose IF layers are all signed (exit 9: none drawn).
+TEST(RtlInstances, SignedBesideUnsignedAlive) { expect_exits_cleanly(true, true); }
 
 }  // namespace
 }  // namespace spikenerf::test

@@ -53,6 +53,46 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
   EXPECT_EQ(on_event, count);  // programs without WIN: the event model (rtl_model_for)
 }
 
+// Signed IF layers (docs/isa.md, "Signed IF layers"; docs/verification.md): the regression's
+// random programs with signed_if = 0.5, so about half the IF layers are signed (the seeds of
+// RandomProgramsMatchGoldenAndSystemc draw other programs here). rtl = golden in outputs, t_act,
+// every functional counter and every signed neuron's v and count; rtl = systemc in cycles,
+// stalls and busy once kSystemcRunsSigned (rtl_cases.hpp) is on. The cases must take spikes
+// back: a -1 spike in at least a quarter of them.
+TEST(RtlRegress, SignedProgramsMatchGolden) {
+  const uint64_t first = env_u64("RTL_REGRESS_FIRST", 1);
+  const uint64_t count = env_u64("RTL_REGRESS_COUNT", 40);
+  uint64_t failed = 0, samples = 0, on_event = 0, with_signed = 0, with_neg = 0, neg = 0, skipped = 0;
+  for (uint64_t seed = first; seed < first + count; ++seed) {
+    const CaseResult r = run_case(seed, true, 0.5);
+    samples += r.samples;
+    on_event += r.rtl_model == rtl::RtlModel::EVENT;
+    with_signed += r.has_signed;
+    with_neg += r.neg_spikes > 0;
+    neg += r.neg_spikes;
+    skipped += r.systemc_skipped;
+    if (!r.mismatches.empty()) {
+      ++failed;
+      std::string all;
+      for (const auto& m : r.mismatches) all += "\n  " + m;
+      ADD_FAILURE() << "signed seed " << seed << " (" << r.arch << ", " << r.samples << " samples):" << all;
+    }
+  }
+  std::printf("signed rtl regression: seeds %llu..%llu, %llu cases (%llu with signed layers, %llu with -1 spikes, "
+              "%llu -1 spikes in all), %llu samples, %llu mismatching, %llu on the event model, %llu without systemc "
+              "(kSystemcRunsSigned = %d)\n",
+              static_cast<unsigned long long>(first), static_cast<unsigned long long>(first + count - 1),
+              static_cast<unsigned long long>(count), static_cast<unsigned long long>(with_signed),
+              static_cast<unsigned long long>(with_neg), static_cast<unsigned long long>(neg),
+              static_cast<unsigned long long>(samples), static_cast<unsigned long long>(failed),
+              static_cast<unsigned long long>(on_event), static_cast<unsigned long long>(skipped),
+              kSystemcRunsSigned ? 1 : 0);
+  EXPECT_EQ(failed, 0u);
+  EXPECT_EQ(on_event, count);
+  EXPECT_GE(with_signed, count / 2);
+  EXPECT_GE(with_neg, count / 4);
+}
+
 // Issue 14 (docs/architecture.md, "time_batched in RTL"): the regression's random programs
 // rescheduled with random windows W, batches B and per-layer loop orders (the schedules of
 // SystemcProperty.TimeBatchedBitIdenticalToGoldenBothModes). rtl = golden in outputs and
@@ -61,14 +101,18 @@ TEST(RtlRegress, RandomProgramsMatchGoldenAndSystemc) {
 // otherwise two thirds of the cases also draw parallel steps P and update units Pu
 // (docs/architecture.md, "Parallel steps"; run_scheduled).
 // RTL_REGRESS_WINDOWED=N runs N cases instead (tests/regress's seeds are event programs).
-void windowed_regression(bool event_only, uint64_t want) {
-  want = env_u64("RTL_REGRESS_WINDOWED", want);
+// signed_if > 0: the programs draw signed IF layers (SignedWindowedProgramsMatchGolden).
+void windowed_regression(bool event_only, uint64_t want, double signed_if = 0) {
+  want = env_u64(signed_if > 0 ? "RTL_REGRESS_WINDOWED_SIGNED" : "RTL_REGRESS_WINDOWED", want);
   uint64_t cases = 0, failed = 0, tb = 0, on_windowed = 0, parallel = 0, units = 0, seed = 1;
   uint64_t long_windows = 0, wide_batches = 0;  // > 8 steps (4 slot bits), > 4 samples (3 batch-index bits)
+  uint64_t with_neg = 0, tb_neg = 0;  // cases with -1 spikes (of them time_batched)
   for (; cases < want; ++seed) {
-    const CaseResult r = run_windowed_case(seed, event_only);
+    const CaseResult r = run_windowed_case(seed, event_only, signed_if);
     if (r.samples == 0) continue;  // skipped
     ++cases;
+    with_neg += r.neg_spikes > 0;
+    tb_neg += r.neg_spikes > 0 && r.time_batched;
     tb += r.time_batched;
     on_windowed += r.rtl_model == rtl::RtlModel::WINDOWED;
     parallel += r.parallel_steps > 1;
@@ -83,16 +127,27 @@ void windowed_regression(bool event_only, uint64_t want) {
                     << " samples):" << all;
     }
   }
-  std::printf("windowed rtl regression: %llu cases (seeds 1..%llu, %llu on the windowed model), %llu with "
+  std::printf("%swindowed rtl regression: %llu cases (seeds 1..%llu, %llu on the windowed model), %llu with "
               "time_batched layers, %llu with parallel steps (%llu with update units), %llu with windows of "
               "more than 8 steps, %llu time_batched with batches of more than 4 samples, %llu mismatching\n",
-              static_cast<unsigned long long>(cases), static_cast<unsigned long long>(seed - 1),
+              signed_if > 0 ? "signed " : "", static_cast<unsigned long long>(cases), static_cast<unsigned long long>(seed - 1),
               static_cast<unsigned long long>(on_windowed), static_cast<unsigned long long>(tb),
               static_cast<unsigned long long>(parallel), static_cast<unsigned long long>(units),
               static_cast<unsigned long long>(long_windows), static_cast<unsigned long long>(wide_batches),
               static_cast<unsigned long long>(failed));
+  if (signed_if > 0)
+    std::printf("  %llu cases with -1 spikes, %llu of them time_batched (systemc compared: kSystemcRunsSigned = %d)\n",
+                static_cast<unsigned long long>(with_neg), static_cast<unsigned long long>(tb_neg),
+                kSystemcRunsSigned ? 1 : 0);
   EXPECT_EQ(failed, 0u);
   EXPECT_EQ(on_windowed, cases);  // every program with WIN: the windowed model
+  if (signed_if > 0) {
+    EXPECT_GE(with_neg, want / 4);  // -1 spikes through the windowed spike buffer
+    if (!event_only) {
+      EXPECT_GE(tb_neg, want / 8);  // and through the time_batched adds
+    }
+    return;  // the schedule counts below are those of the unsigned draws
+  }
   EXPECT_GE(long_windows, want / 10);  // the spike id's slot field in full (WMax = 16)
   if (!event_only) {
     EXPECT_GE(tb, want / 2);
@@ -105,6 +160,12 @@ void windowed_regression(bool event_only, uint64_t want) {
 TEST(RtlRegress, EventOrderWindowsMatchGoldenAndSystemc) { windowed_regression(true, 50); }
 
 TEST(RtlRegress, TimeBatchedProgramsMatchGoldenAndSystemc) { windowed_regression(false, 60); }
+
+// The windowed model with signed IF layers: the time_batched schedules (and P, Pu) of
+// TimeBatchedProgramsMatchGoldenAndSystemc on programs drawn with signed_if = 0.5; -1 spikes
+// travel as {slot, batch index, neuron} ids with their sign and the psum file subtracts their
+// rows. rtl = golden (systemc too once kSystemcRunsSigned is on, rtl_cases.hpp).
+TEST(RtlRegress, SignedWindowedProgramsMatchGolden) { windowed_regression(false, 30, 0.5); }
 
 
 // Issue 13, --input-layer direct: a small NeRF converted with the host-side first layer, compiled

@@ -23,16 +23,25 @@ namespace {
 
 using rtl::NeuronIo;
 
-// docs/isa.md, LAYER, written directly: one saturation, fire on z >= 2^F, reset by subtraction.
+// docs/isa.md, LAYER, written directly: one saturation, fire on z >= 2^F, reset by subtraction;
+// a signed IF neuron also fires -1 when z < 0 while its count is positive (v = z + 2^F).
 NeuronIo neuron_ref(NeuronIo io) {
   const int64_t sum = io.state + io.bias + io.psum;
   const int64_t lo = io.is_out ? num::kAccMin : num::vmem_min(io.vmem_bits);
   const int64_t hi = io.is_out ? num::kAccMax : num::vmem_max(io.vmem_bits);
   bool sat = false;
   const int64_t z = num::sat(sum, lo, hi, sat);
+  const int64_t thr = io.thr_exp < 63 ? int64_t{1} << io.thr_exp : 0;
   io.sat = sat;
-  io.fire = !io.is_out && io.thr_exp < 63 && z >= (int64_t{1} << io.thr_exp);
-  io.state_out = io.fire ? z - (int64_t{1} << io.thr_exp) : z;
+  io.fire = !io.is_out && io.thr_exp < 63 && z >= thr;
+  io.neg = false;
+  io.state_out = io.fire ? z - thr : z;
+  io.count_out = io.sgn ? io.count + (io.fire ? 1 : 0) : 0;
+  if (io.sgn && !io.fire && z < 0 && io.count > 0) {
+    io.fire = io.neg = true;
+    io.state_out = z + thr;
+    io.count_out = io.count - 1;
+  }
   return io;
 }
 
@@ -41,6 +50,8 @@ void expect_neuron(NeuronIo io, const char* what) {
   rtl::eval_neuron(io);
   EXPECT_EQ(io.state_out, want.state_out) << what;
   EXPECT_EQ(io.fire, want.fire) << what;
+  EXPECT_EQ(io.neg, want.neg) << what;
+  EXPECT_EQ(io.count_out, want.count_out) << what;
   EXPECT_EQ(io.sat, want.sat) << what;
 }
 
@@ -135,6 +146,70 @@ TEST(RtlNeuron, RandomAgainstTheContract) {
     io.bias = static_cast<int32_t>(g());
     io.psum = static_cast<int32_t>(g()) >> (g() % 32);
     expect_neuron(io, "random");
+  }
+}
+
+// docs/isa.md, "Signed IF layers", neuron by neuron (F = 2, V_th = 4): +1 at z >= 4 (c + 1), -1
+// at z < 0 only while c > 0 (v = z + 4, c - 1), else v = z; the word keeps {c, v}.
+TEST(RtlNeuron, SignedTakesBackASpikeOnlyWhileItsCountIsPositive) {
+  struct Row {
+    const char* what;
+    int vmem_bits;
+    int64_t v;
+    uint32_t c;
+    int32_t psum;
+    bool fire, neg, sat;
+    int64_t v_out;
+    uint32_t c_out;
+  };
+  const Row rows[] = {
+      {"t2 of the golden trace: z 4, +1", 32, 0, 0, 4, true, false, false, 0, 1},
+      {"t4: z -6 < 0 with c 1: -1, v -6 + 4", 32, 0, 1, -6, true, true, false, -2, 0},
+      {"t8: z -4 < 0 but c 0: no spike", 32, 2, 0, -6, false, false, false, -4, 0},
+      {"z 0 is not < 0: no spike, c kept", 32, 0, 5, 0, false, false, false, 0, 5},
+      {"one LSB below 0: -1, v 3", 32, 0, 5, -1, true, true, false, 3, 4},
+      {"the count's 13 bits in full: 8190 -> 8191", 32, 0, 8190, 4, true, false, false, 0, 8191},
+      {"vmem 8 bit: z = sat(-200) = -128, then -1", 8, -100, 8191, -100, true, true, true, -124, 8190},
+  };
+  for (const Row& w : rows) {
+    NeuronIo io;
+    io.sgn = true;
+    io.thr_exp = 2;
+    io.vmem_bits = w.vmem_bits;
+    io.state = w.v;
+    io.count = w.c;
+    io.psum = w.psum;
+    rtl::eval_neuron(io);
+    EXPECT_EQ(io.fire, w.fire) << w.what;
+    EXPECT_EQ(io.neg, w.neg) << w.what;
+    EXPECT_EQ(io.sat, w.sat) << w.what;
+    EXPECT_EQ(io.state_out, w.v_out) << w.what;
+    EXPECT_EQ(io.count_out, w.c_out) << w.what;
+  }
+  // An unsigned IF neuron never fires -1.
+  NeuronIo u;
+  u.thr_exp = 2;
+  u.state = -3;
+  u.psum = -1;
+  rtl::eval_neuron(u);
+  EXPECT_FALSE(u.fire);
+  EXPECT_FALSE(u.neg);
+  EXPECT_EQ(u.state_out, -4);
+}
+
+TEST(RtlNeuron, SignedRandomAgainstTheContract) {
+  std::mt19937_64 g(11);
+  for (int k = 0; k < 5000; ++k) {
+    NeuronIo io;
+    io.sgn = true;
+    io.vmem_bits = 8 + static_cast<int>(g() % 25);
+    io.thr_exp = static_cast<int>(g() % static_cast<uint64_t>(io.vmem_bits - 1));  // F <= vmem_bits - 2
+    const int64_t span = num::vmem_max(io.vmem_bits) - num::vmem_min(io.vmem_bits) + 1;
+    io.state = num::vmem_min(io.vmem_bits) + static_cast<int64_t>(g() % static_cast<uint64_t>(span));
+    io.count = g() % 3 == 0 ? 0 : static_cast<uint32_t>(g() % 8191);
+    io.bias = static_cast<int32_t>(g()) >> (g() % 32);
+    io.psum = static_cast<int32_t>(g()) >> (g() % 32);
+    expect_neuron(io, "signed random");
   }
 }
 
@@ -262,6 +337,22 @@ TEST(RtlSpikeFifo, AdmitsIffCountMinusPopPlusSpikesFitsTheDepth) {
   EXPECT_FALSE(f.cycle(4, 0x3, idx, true).fits);  // 4 − 1 + 2 = 5 > 4
 }
 
+// A -1 spike of a signed IF layer is an entry like a +1, with its sign beside the id.
+TEST(RtlSpikeFifo, SignsTravelWithTheirIds) {
+  rtl::FifoBench f;
+  const uint16_t idx[4] = {20, 21, 22, 23};
+  EXPECT_TRUE(f.cycle(8, 0xD, idx, true, 0x5).fits);  // lanes 0, 2, 3: signs -, -, +
+  EXPECT_EQ(f.count(), 3);
+  const uint16_t want[3] = {20, 22, 23};
+  const bool neg[3] = {true, true, false};
+  for (int k = 0; k < 3; ++k) {
+    const auto c = f.cycle(8, 0, idx, false);
+    EXPECT_TRUE(c.popped);
+    EXPECT_EQ(c.head, want[k]);
+    EXPECT_EQ(c.head_neg, neg[k]) << k;
+  }
+}
+
 // ---------------------------------------------------------------- whole machine, hard cases
 
 arch::ArchSpec small_arch() { return arch::load_arch_named("small"); }
@@ -291,6 +382,8 @@ void expect_same_as_golden(const isa::Program& p, const sim::FixedBatch& b, cons
       for (uint32_t o = 0; o < n; ++o) {
         const int64_t want = st.v[l].empty() ? st.acc[l][q * n + o] : st.v[l][q * n + o];
         EXPECT_EQ(r.state(l, o, q), want) << "layer " << l << " neuron " << o << " sample " << q;
+        const uint32_t c = st.cnt[l].empty() ? 0u : st.cnt[l][q * n + o];  // signed IF: the net count
+        EXPECT_EQ(r.count(l, o, q), c) << "count of layer " << l << " neuron " << o << " sample " << q;
       }
     for (uint32_t q = 0; q < static_cast<uint32_t>(b.n_samples()); ++q) EXPECT_EQ(r.active(q), st.active[q] != 0);
   }
@@ -318,6 +411,52 @@ TEST(RtlMachine, ThresholdExactlyAndHandCountedCycles) {
   EXPECT_EQ(rr.counters.stalls.at("spike_drain"), 2u);
   EXPECT_EQ(rr.counters.stalls.at("fifo_full"), 0u);
   EXPECT_EQ(rr.raw[0], 1);  // σ = acc of OUT neuron 0 = one spike × weight 1
+}
+
+// docs/isa.md, "Signed IF layers": the hand trace of GoldenExact.SignedNeuronTakesBackASpikeOnly
+// WhileItsCountIsPositive on the RTL. Inputs at 2^30 and −2^29 (deterministic): +1 at t = 2, 4,
+// 6, 8 and −1 at t = 4, 8; layer h (F = 2, W = (4, 10)) is driven +4 at t = 2, 6 and −6 at t = 4, 8.
+// Signed: t2 +1 (v 0, c 1), t4 −1 (v −2, c 0), t6 none (v 2), t8 none though z = −4 (c 0): v −4,
+// 2 spikes, the OUT layer (W = 1) integrates +1 − 1 = 0 and adds 8 ACs. Unsigned: v −8, 1 spike,
+// acc 1, 4 ACs. The event model, and the windowed one (W = 8, B = 1) in both loop orders: the −1
+// of t4 reaches the OUT layer through the window's slot 3 with its sign.
+TEST(RtlMachine, SignedNeuronTakesBackASpikeOnlyWhileItsCountIsPositive) {
+  for (const bool sgn : {false, true}) {
+    TinyLayer h{isa::LayerKind::IF, 1, 2, {inputs(0, 2)}, {4, 10}, {0}, sgn};
+    TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 1)}, {1, 1, 1, 1}, {0, 0, 0, 0}};
+    const isa::Program ev = tiny_program(2, {h, o}, 8, 8, 1, 1, 1);
+    const sim::FixedBatch b = fixed_batch(1, 1, 2, {int32_t{1} << 30, -(int32_t{1} << 29)}, {0});
+    for (int order = 0; order < 3; ++order) {  // event program, windowed event order, time_batched
+      SCOPED_TRACE(std::string(sgn ? "signed" : "IF") + ", schedule " + std::to_string(order));
+      isa::Program p = ev;
+      if (order > 0) {
+        isa::LoopSchedule s;
+        s.window = 8;
+        s.batch = 1;
+        s.order.assign(2, order == 1 ? isa::LoopOrder::EVENT : isa::LoopOrder::TIME_BATCHED);
+        p = isa::reschedule(ev, s);
+      }
+      rtl::RtlBackend r(p, small_arch(), no_hash());
+      EXPECT_EQ(r.model(), order == 0 ? rtl::RtlModel::EVENT : rtl::RtlModel::WINDOWED);
+      expect_same_as_golden(p, b, small_arch(), &r);
+      const sim::BackendResult rr = r.run_fixed(b);
+      EXPECT_EQ(rr.counters.input_spikes, 6u);
+      EXPECT_EQ(r.state(0, 0, 0), sgn ? -4 : -8);
+      EXPECT_EQ(r.count(0, 0, 0), 0u);
+      EXPECT_EQ(r.state(1, 0, 0), sgn ? 0 : 1);
+      EXPECT_EQ(rr.counters.spikes_per_layer[0], sgn ? 2u : 1u);
+      EXPECT_EQ(rr.counters.ac_per_layer[1], sgn ? 8u : 4u);  // a −1 spike costs its fan-out like a +1
+      EXPECT_EQ(rr.raw[0], sgn ? 0 : 1);
+      // SystemC refuses signed programs until sim/systemc runs them (kSystemcRunsSigned,
+      // tests/rtl/rtl_cases.hpp): then a −1 spike must cost the cycles of a +1.
+      if (!sgn || kSystemcRunsSigned) {
+        sim::SystemcOptions so;
+        so.check_arch_hash = false;
+        sim::SystemcBackend sc(p, small_arch(), so);
+        EXPECT_EQ(diff_timing_counters(sc.run_fixed(b).counters, rr.counters), "");
+      }
+    }
+  }
 }
 
 // Issue 14: the hand count of one time_batched window (SystemcCycles.TimeBatchedWindowByHand,
