@@ -78,7 +78,8 @@ constexpr uint32_t kMaxStep = (1u << 13) - 1;  // SETT fields are 13 bits
 constexpr uint32_t kMaxLayers = 256;           // LAYER/ETS layer field is 8 bits
 constexpr uint32_t kMaxSegments = 4;
 constexpr uint32_t kMaxField16 = 0xFFFF;       // segment fields are u16
-constexpr uint32_t kCountBits = 13;            // a signed neuron's net count c ≤ t ≤ kMaxStep
+constexpr uint32_t kCountBits = 13;            // a signed neuron's net count c: 13 bits, + 1 wraps
+constexpr uint32_t kCountMask = (1u << kCountBits) - 1;  // (c ≤ t ≤ kMaxStep in the canonical code)
 
 // The loop order the schedule emits (docs/isa.md, "Windows"): window 0 = the step loop of
 // version 1; else every loop body opens with `WIN window, batch` and layer l runs `order[l]`.

@@ -227,7 +227,7 @@ void GoldenCore::layer_step(int p, const TraceOp& op, std::vector<int32_t>& psum
       if (z >= thr) {  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
         s[o] = 1;
         v[o] = static_cast<num::Vmem>(z - thr);
-        if (cn) ++cn[o];  // c ≤ t ≤ 8191
+        if (cn) cn[o] = static_cast<uint16_t>((cn[o] + 1) & isa::kCountMask);  // 13 bits, wraps
         ++fired;
       } else if (cn && z < 0 && cn[o] > 0) {  // signed: take one earlier spike back (z + 2^F < 2^F)
         s[o] = -1;

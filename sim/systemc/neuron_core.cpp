@@ -77,7 +77,7 @@ void NeuronCore::update(size_t p, uint32_t k, uint32_t* fired, std::vector<std::
       if (z >= thr) {  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
         f = 1;
         v[o] = static_cast<num::Vmem>(z - thr);
-        if (cn) ++cn[o];
+        if (cn) cn[o] = static_cast<uint16_t>((cn[o] + 1) & isa::kCountMask);
       } else if (cn && z < 0 && cn[o] > 0) {  // signed: take one earlier spike back
         f = -1;
         v[o] = static_cast<num::Vmem>(z + thr);

@@ -459,6 +459,23 @@ TEST(RtlMachine, SignedNeuronTakesBackASpikeOnlyWhileItsCountIsPositive) {
   }
 }
 
+// docs/isa.md, "Signed IF layers": the 13-bit count wraps alike in golden, rtl and systemc
+// (tests/sim_golden/tiny_programs.hpp, signed_count_wrap_program: 8192 spikes, then a negative
+// drive that finds c = 0 and fires no −1).
+TEST(RtlMachine, SignedCountWrapsAt13Bits) {
+  const isa::Program p = test::signed_count_wrap_program();
+  const sim::FixedBatch b = fixed_batch(1, 1, 1, {-2147483647}, {0});
+  test::CaseResult res;
+  compare_backends(p, small_arch(), b, true, res);
+  EXPECT_TRUE(res.mismatches.empty()) << res.mismatches.front();
+  rtl::RtlBackend r(p, small_arch(), no_hash());
+  const sim::BackendResult rr = r.run_fixed(b);
+  EXPECT_EQ(r.count(0, 0, 0), 0u);
+  EXPECT_EQ(r.state(0, 0, 0), -8);
+  EXPECT_EQ(rr.raw[0], 4096);
+  EXPECT_EQ(rr.counters.spikes_per_layer[0], 8192u);
+}
+
 // Issue 14: the hand count of one time_batched window (SystemcCycles.TimeBatchedWindowByHand,
 // docs/architecture.md "Dataflows"): the hand program with T = 2 in one window W = 2, B = 1, one
 // sample, on the one-core tiny arch (wf = 1, vm = 1, H = 1). LAYER 0: TbBias 1, TbLoad 1 (with

@@ -100,6 +100,20 @@ TEST(GoldenExact, SignedNeuronTakesBackASpikeOnlyWhileItsCountIsPositive) {
   }
 }
 
+TEST(GoldenExact, SignedCountWrapsAt13Bits) {
+  // tiny_programs.hpp, signed_count_wrap_program: 8192 spikes wrap the count to 0, so the
+  // negative drive after them fires no −1.
+  const isa::Program p = test::signed_count_wrap_program();
+  sim::GoldenCore core(p.nets[0]);
+  sim::Counters c;
+  core.run(test::fixed_batch(1, 1, 1, {-2147483647}, {0}), c);
+  EXPECT_EQ(c.input_spikes, 1u);
+  EXPECT_EQ(c.spikes_per_layer[0], 8192u);
+  EXPECT_EQ(core.state().cnt[0][0], 0u);
+  EXPECT_EQ(core.state().v[0][0], -8);
+  EXPECT_EQ(core.state().acc[1][0], 4096);
+}
+
 TEST(GoldenExact, VmemSaturatesAtBothRailsAndIsCounted) {
   // vmem_bits = 8: Vmem ∈ [−128, 127]; F = 6 (V_th = 64).
   // Neuron 0 bias +100: z = 100 → fire, v = 36; z = 136 → 127 (sat) → fire, v = 63;

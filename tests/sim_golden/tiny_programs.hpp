@@ -61,6 +61,25 @@ inline isa::Program tiny_program(uint32_t n_inputs, std::vector<TinyLayer> layer
 inline isa::Segment inputs(uint32_t begin, uint32_t n) { return {isa::SrcKind::INPUT, 0, begin, n, 0}; }
 inline isa::Segment from(uint32_t layer, uint32_t begin, uint32_t n) { return {isa::SrcKind::LAYER, layer, begin, n, 0}; }
 
+// docs/isa.md, "Signed IF layers": a program whose signed neuron fires 2^13 = 8192 times, so its
+// 13-bit count wraps to 0, then meets a negative drive. Layer 0 (signed, F 2, W 12 from the one
+// input, b 4), layer 1 OUT (4 neurons, W 1 from layer 0). Region 1, t = 1..4096, no ENC (the
+// input spike stays 0): LAYER 0 twice (z = 0 + 4 = V_th: +1 each, v 0), LAYER 1 once (acc += the
+// second spike): 8192 spikes, c wraps to 0, acc 4096. Region 2, t = 4097: ENC (Poisson, rate
+// −(2^31 − 1): −1 unless the hash is all ones), LAYER 0: z = 4 − 12 = −8 < 0 but c = 0, so no
+// −1 (a count that did not wrap would fire it and leave acc 4095), v −8; LAYER 1: acc 4096.
+inline isa::Program signed_count_wrap_program() {
+  TinyLayer h{isa::LayerKind::IF, 1, 2, {inputs(0, 1)}, {12}, {4}, true};
+  TinyLayer o{isa::LayerKind::OUT, 4, 0, {from(0, 0, 1)}, {1, 1, 1, 1}, {0, 0, 0, 0}};
+  isa::Program p = tiny_program(1, {h, o}, 8191, 8191, 1, 1, 1, isa::Coding::POISSON);
+  using isa::Op;
+  p.nets[0].code = {{Op::CLR, 0, 0},   {Op::SETT, 1, 4096},    {Op::LAYER, 0, 0}, {Op::LAYER, 0, 0},
+                    {Op::LAYER, 1, 0}, {Op::LOOP, 2, 0},       {Op::SETT, 4097, 4097}, {Op::ENC, 0, 0},
+                    {Op::LAYER, 0, 0}, {Op::LAYER, 1, 0},      {Op::LOOP, 7, 0},  {Op::HALT, 0, 0}};
+  isa::validate_program(p, "signed_count_wrap_program");
+  return p;
+}
+
 // A fixed batch with given rates (per sample × input) and δ.
 inline sim::FixedBatch fixed_batch(int n_rays, int spr, int n_inputs, std::vector<num::Rate> in,
                                    std::vector<num::Delta> delta) {
