@@ -13,12 +13,10 @@
 
 namespace spikenerf::test {
 
-// Signed IF layers (docs/isa.md, "Signed IF layers"): SystemC refuses programs with them until
-// the sim/systemc implementation is merged. While this is false, compare_backends compares a
-// signed program with golden only (outputs, t_act, every functional counter, the layers'
-// v and count) and skips systemc, cycles included (CaseResult::systemc_skipped). SWITCH IT ON
-// (true) once systemc runs signed programs: every signed case, random and by hand, then also
-// compares rtl's cycles, stalls and busy counts with systemc's.
+// Signed IF layers (docs/isa.md, "Signed IF layers"): systemc runs them (since the merge of
+// both), so every signed case, random and by hand, also compares rtl's cycles, stalls and busy
+// counts with systemc's. False would compare a signed program with golden only
+// (CaseResult::systemc_skipped), for bisecting a systemc change.
 inline constexpr bool kSystemcRunsSigned = true;
 
 // A random SNN architecture within the verilated model's maxima (rtl_limits()): cores, lanes,
