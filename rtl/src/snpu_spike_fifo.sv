@@ -1,6 +1,7 @@
 // A core's spike FIFO (docs/architecture.md, v1.1 "Spike FIFO"): at the end of a chunk the
 // core pushes its f_k spikes (neuron indices, each with its sign: 1 = a -1 spike of a signed IF
-// layer) in one cycle; the router pops one per cycle. An entry is {sign, index}, 17 bits.
+// layer) in one cycle; the router pops one per cycle. An entry is a 16-bit index in the ring
+// and its sign in a parallel bit vector (17 bits an entry; the ring's words stay aligned).
 // The ring is MaxD entries (a power of two); depth_i <= MaxD is the spec's D, the admission
 // limit: a push of f fits iff count - pop + f <= D.
 module snpu_spike_fifo #(
@@ -22,27 +23,39 @@ module snpu_spike_fifo #(
   output logic                    head_neg_o
 );
 
-  localparam int Ew = 17;  // an entry: {sign, index}
-
-  logic [MaxD*Ew-1:0] ring_q;   // the ring: entry s at s*Ew
+  logic [MaxD*16-1:0] ring_q;   // the ring: entry s at s*16
+  logic [MaxD-1:0]    neg_q;    // and entry s's sign at s
   logic [Dw-1:0] rptr_q, wptr_q;
   logic [15:0]   count_q;
   logic [15:0]   n_push;
 
-  // The push writes the fired lanes' {sign, index} at wptr, wptr+1, ... (lane order); only a
-  // push cycle touches the ring.
-  function automatic logic [MaxD*Ew-1:0] ring_write(input logic [MaxD*Ew-1:0] ring,
+  // The push writes the fired lanes' indices at wptr, wptr+1, ... (lane order), and their
+  // signs into neg_q at the same slots (neg_write); only a push cycle touches the ring.
+  function automatic logic [MaxD*16-1:0] ring_write(input logic [MaxD*16-1:0] ring,
                                                    input logic [Dw-1:0] wptr,
                                                    input logic [NLanes-1:0] f,
-                                                   input logic [NLanes-1:0][15:0] idx,
-                                                   input logic [NLanes-1:0] neg);
-    logic [MaxD*Ew-1:0] r;
+                                                   input logic [NLanes-1:0][15:0] idx);
+    logic [MaxD*16-1:0] r;
     logic [Dw-1:0]      slot;
     r = ring;
     slot = wptr;
     for (int ln = 0; ln < NLanes; ln++) begin
       if (f[ln]) begin
-        r[32'(slot) * Ew +: Ew] = {neg[ln], idx[ln]};
+        r[32'(slot) * 16 +: 16] = idx[ln];
+        slot = slot + 1'b1;
+      end
+    end
+    return r;
+  endfunction
+  function automatic logic [MaxD-1:0] neg_write(input logic [MaxD-1:0] negs, input logic [Dw-1:0] wptr,
+                                                input logic [NLanes-1:0] f, input logic [NLanes-1:0] neg);
+    logic [MaxD-1:0] r;
+    logic [Dw-1:0]   slot;
+    r = negs;
+    slot = wptr;
+    for (int ln = 0; ln < NLanes; ln++) begin
+      if (f[ln]) begin
+        r[slot] = neg[ln];
         slot = slot + 1'b1;
       end
     end
@@ -56,7 +69,10 @@ module snpu_spike_fifo #(
   assign fits_o = 32'(count_q) - 32'(pop_o) + 32'(n_push) <= 32'(depth_i);
 
   always_ff @(posedge clk_i) begin
-    if (push_i) ring_q <= ring_write(ring_q, wptr_q, push_fire_i, push_idx_i, push_neg_i);
+    if (push_i) begin
+      ring_q <= ring_write(ring_q, wptr_q, push_fire_i, push_idx_i);
+      neg_q  <= neg_write(neg_q, wptr_q, push_fire_i, push_neg_i);
+    end
   end
 
   always_ff @(posedge clk_i or negedge rst_ni) begin
@@ -72,8 +88,8 @@ module snpu_spike_fifo #(
   end
 
   assign count_o = count_q;
-  assign head_o     = ring_q[32'(rptr_q) * Ew +: 16];
-  assign head_neg_o = ring_q[32'(rptr_q) * Ew + 16];
+  assign head_o     = ring_q[32'(rptr_q) * 16 +: 16];
+  assign head_neg_o = neg_q[rptr_q];
 
 `ifndef SYNTHESIS
   // The core pushes only what fits (the fifo_full stall of the cycle model).
