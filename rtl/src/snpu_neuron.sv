@@ -55,7 +55,7 @@ module snpu_neuron (
     if (en_i) begin
       sg = sgn_i && !is_out_i;
       if (sg) begin
-        v = 50'(signed'(state_i[31:0]));
+        v = 50'($signed(state_i[31:0]));
         c = state_i[CntLo +: 13];
       end else begin
         v = 50'(state_i);
