@@ -55,7 +55,7 @@ std::string to_text(const LoweredModel& m) {
     for (size_t l = 0; l < n.layers.size(); ++l) {
       const QLayer& q = n.layers[l];
       s += fmt::format("  layer {} {} {} n_out {} fan_in {} F {} max|W| {:.6g} max|b| {:.6g} clipped {}", l, q.name,
-                       q.kind == isa::LayerKind::OUT ? "OUT" : q.sgn ? "SIF" : "IF", q.n_out, q.fan_in(), q.F, q.max_abs_w,
+                       isa::kind_name(q.kind, q.sgn), q.n_out, q.fan_in(), q.F, q.max_abs_w,
                        q.max_abs_b, q.clipped);
       s += fmt::format(" bound [{}, {}] rails [{}, {}] {}\n", q.bound.z_min, q.bound.z_max, q.bound.rail_min,
                        q.bound.rail_max, q.bound.sat_reachable ? "SATURATION REACHABLE" : "no saturation");

@@ -73,7 +73,7 @@ std::string disassemble(const Program& p) {
     for (size_t l = 0; l < n.layers.size(); ++l) {
       const LayerDesc& d = n.layers[l];
       s += fmt::format(".layer {} {} n_out={} thr_exp={} w_off={} b_off={}", l,
-                       d.kind == LayerKind::OUT ? "OUT" : d.sgn ? "SIF" : "IF",
+                       kind_name(d.kind, d.sgn),
                        d.n_out, d.thr_exp, d.w_off, d.b_off);
       if (ml && l < ml->size() && (*ml)[l].is_object() && (*ml)[l].contains("name") && (*ml)[l]["name"].is_string())
         s += "  ; " + (*ml)[l]["name"].get<std::string>();

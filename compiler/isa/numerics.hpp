@@ -22,11 +22,31 @@ constexpr uint64_t kLogTMax = (uint64_t{1} << 63) - 1;
 constexpr int32_t kRateMax = std::numeric_limits<int32_t>::max();
 constexpr uint32_t kRateOne = uint32_t{1} << 31;
 constexpr int kMaxFanIn = 65535;
+constexpr uint32_t kCountBits = 13;  // a signed IF neuron's net count c: a 13-bit register, + 1 wraps
 
 inline int64_t vmem_max(int vmem_bits) { return (int64_t{1} << (vmem_bits - 1)) - 1; }
 inline int64_t vmem_min(int vmem_bits) { return -(int64_t{1} << (vmem_bits - 1)); }
 inline int64_t weight_max(int weight_bits) { return (int64_t{1} << (weight_bits - 1)) - 1; }
 inline int64_t weight_min(int weight_bits) { return -(int64_t{1} << (weight_bits - 1)); }
+
+// docs/isa.md, LAYER: the IF neuron update after its one saturation, z = sat_vmem(v + b + psum),
+// V_th = thr = 2^F. Fires +1 on z ≥ thr (reset by subtraction); a signed neuron (`cnt`: its net
+// count, nullptr for plain IF) also fires −1 on z < 0 while *cnt > 0 (v = z + thr, no clamp).
+// Writes the new membrane to `v` and returns the spike (−1, 0, +1).
+inline int if_fire(int64_t z, int64_t thr, Vmem& v, uint16_t* cnt) {
+  if (z >= thr) {
+    v = static_cast<Vmem>(z - thr);
+    if (cnt) *cnt = static_cast<uint16_t>((*cnt + 1) & ((1u << kCountBits) - 1));
+    return 1;
+  }
+  if (cnt && z < 0 && *cnt > 0) {
+    v = static_cast<Vmem>(z + thr);
+    --*cnt;
+    return -1;
+  }
+  v = static_cast<Vmem>(z);
+  return 0;
+}
 
 // Saturation, the one place it happens. Returns the clamped value and sets `saturated`.
 inline int64_t sat(int64_t x, int64_t lo, int64_t hi, bool& saturated) {

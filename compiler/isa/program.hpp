@@ -1,6 +1,8 @@
 #pragma once
 // The in-memory program (docs/isa.md). The compiler emits it, the loader validates it, every
 // fixed-point backend executes it. Nothing here knows about SystemC or RTL.
+#include "compiler/isa/numerics.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -26,6 +28,9 @@ struct Instr {
 
 enum class LayerKind : uint32_t { IF = 0, OUT = 1 };
 enum class SrcKind : uint32_t { INPUT = 0, LAYER = 1 };
+
+// The assembly / META name of a layer's kind: IF, SIF (signed IF) or OUT.
+inline const char* kind_name(LayerKind k, bool sgn) { return k == LayerKind::OUT ? "OUT" : sgn ? "SIF" : "IF"; }
 
 struct Segment {
   SrcKind kind = SrcKind::INPUT;
@@ -78,7 +83,7 @@ constexpr uint32_t kMaxStep = (1u << 13) - 1;  // SETT fields are 13 bits
 constexpr uint32_t kMaxLayers = 256;           // LAYER/ETS layer field is 8 bits
 constexpr uint32_t kMaxSegments = 4;
 constexpr uint32_t kMaxField16 = 0xFFFF;       // segment fields are u16
-constexpr uint32_t kCountBits = 13;            // a signed neuron's net count c: 13 bits, + 1 wraps
+constexpr uint32_t kCountBits = num::kCountBits;       // a signed neuron's net count c: 13 bits, + 1 wraps
 constexpr uint32_t kCountMask = (1u << kCountBits) - 1;  // (c ≤ t ≤ kMaxStep in the canonical code)
 
 // The loop order the schedule emits (docs/isa.md, "Windows"): window 0 = the step loop of

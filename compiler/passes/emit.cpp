@@ -59,7 +59,7 @@ isa::Program emit(const ir::LoweredModel& m, const nlohmann::json& provenance) {
       n.biases.insert(n.biases.end(), q.b.begin(), q.b.end());
       n.layers.push_back(d);
       layers.push_back({{"name", q.name},
-                        {"kind", q.kind == isa::LayerKind::OUT ? "OUT" : q.sgn ? "SIF" : "IF"},
+                        {"kind", isa::kind_name(q.kind, q.sgn)},
                         {"n_out", q.n_out},
                         {"F", q.F},
                         {"clipped", q.clipped},

@@ -50,10 +50,10 @@ static_assert(static_cast<uint32_t>(arch::Topology::CROSSBAR) == 0 && static_cas
 
 uint32_t pack(uint32_t core, uint32_t lane, uint32_t local) { return core << 26 | lane << 20 | local; }
 
-// Signed IF layers (snpu_neuron.sv): the descriptor's flag, and the count's place in the word.
-constexpr uint32_t kLdSignedBit = 1u << 8;
+// Signed IF layers (snpu_neuron.sv): the count's place in the word (the descriptor's flag is
+// the file's, isa::kDescSignedBit).
 constexpr unsigned kCountLo = 32;
-constexpr uint32_t kCountMask = (1u << 13) - 1;
+constexpr uint32_t kCountMask = isa::kCountMask;
 
 std::atomic<int> g_instances{0};
 
@@ -349,7 +349,7 @@ struct RtlBackend::Impl {
       const LayerLayout& ll = layout[static_cast<size_t>(k)][l];
       const uint32_t base = static_cast<uint32_t>(l) * LdFields;
       // LdKind is the file's descriptor word 0: kind, the signed flag in bit 8 (docs/isa.md).
-      const uint32_t kind = static_cast<uint32_t>(d.kind) | (d.sgn ? kLdSignedBit : 0u);
+      const uint32_t kind = static_cast<uint32_t>(d.kind) | (d.sgn ? isa::kDescSignedBit : 0u);
       const uint32_t f[] = {kind, d.n_out, d.thr_exp, ll.nc, ll.chunks0, ll.wbase, ll.bbase,
                             ll.vbase, static_cast<uint32_t>(d.src.size())};
       for (uint32_t i = 0; i < 9; ++i) write(SpLayer, base + i, f[i]);

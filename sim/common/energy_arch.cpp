@@ -121,7 +121,8 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
   const double layer_scale = words > 0 && steps > 0 ? static_cast<double>(c.bias_add) / (words * steps) : 1.0;
   x.weight_rd = static_cast<double>(c.weight_reads) * a.weight_bits;
   x.bias_rd = static_cast<double>(c.bias_add) * 32;
-  const double vword = a.vmem_bits + isa::kCountBits * signed_share(p);  // mean vmem word bits
+  const double share = signed_share(p);
+  const double vword = a.vmem_bits + isa::kCountBits * share;  // mean vmem word bits
   x.vmem_rd = static_cast<double>(c.vmem_reads) * vword;
   x.vmem_wr = static_cast<double>(c.vmem_writes) * vword;
   x.spike_rd = steps * srd * layer_scale;
@@ -133,7 +134,7 @@ SnnAccesses snn_event_accesses(const Counters& c, const isa::Program& p, const a
   x.psum.bits = 32, x.psum.bytes = 4;
   x.adds = static_cast<double>(c.ac);
   x.neuron_updates = static_cast<double>(c.bias_add);
-  x.signed_updates = x.neuron_updates * signed_share(p);
+  x.signed_updates = x.neuron_updates * share;
   x.direct_macs = static_cast<double>(c.mac);
   x.rng_calls = static_cast<double>(c.rng_calls);
   for (const auto& net : p.nets)

@@ -224,20 +224,8 @@ void GoldenCore::layer_step(int p, const TraceOp& op, std::vector<int32_t>& psum
         z = hi;
         ++sats;
       }
-      if (z >= thr) {  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
-        s[o] = 1;
-        v[o] = static_cast<num::Vmem>(z - thr);
-        if (cn) cn[o] = static_cast<uint16_t>((cn[o] + 1) & isa::kCountMask);  // 13 bits, wraps
-        ++fired;
-      } else if (cn && z < 0 && cn[o] > 0) {  // signed: take one earlier spike back (z + 2^F < 2^F)
-        s[o] = -1;
-        v[o] = static_cast<num::Vmem>(z + thr);
-        --cn[o];
-        ++fired;
-      } else {
-        s[o] = 0;
-        v[o] = static_cast<num::Vmem>(z);
-      }
+      s[o] = static_cast<int8_t>(num::if_fire(z, thr, v[o], cn ? cn + o : nullptr));  // Eq. 7/8, signed −1
+      fired += s[o] != 0;
     }
     c.spikes += fired;
     c.spikes_per_layer[l] += fired;

@@ -73,18 +73,7 @@ void NeuronCore::update(size_t p, uint32_t k, uint32_t* fired, std::vector<std::
       bool sat = false;
       const int64_t z = num::sat(int64_t{v[o]} + B[o] + psum[o], vlo, vhi, sat);
       sats += sat;
-      int8_t f = 0;
-      if (z >= thr) {  // Eq. 7/8: fire on z ≥ V_th, reset by subtraction
-        f = 1;
-        v[o] = static_cast<num::Vmem>(z - thr);
-        if (cn) cn[o] = static_cast<uint16_t>((cn[o] + 1) & isa::kCountMask);
-      } else if (cn && z < 0 && cn[o] > 0) {  // signed: take one earlier spike back
-        f = -1;
-        v[o] = static_cast<num::Vmem>(z + thr);
-        --cn[o];
-      } else {
-        v[o] = static_cast<num::Vmem>(z);
-      }
+      const int8_t f = static_cast<int8_t>(num::if_fire(z, thr, v[o], cn ? cn + o : nullptr));  // Eq. 7/8, signed −1
       s[o] = ids ? 0 : f;
       if (f && ids)
         (*ids)[o / m_.cfg.tm.lanes].push_back(static_cast<uint32_t>((tb_ ? sbase : 0) + lo + o) |
